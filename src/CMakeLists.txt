@@ -32,3 +32,7 @@ hemline_add_module(topology
 hemline_add_module(model
   SOURCES model/constraints.cpp model/abcm.cpp model/experiments.cpp
   PUBLIC_DEPS hemline::core hemline::topology)
+
+hemline_add_module(policy
+  SOURCES policy/cmaes.cpp policy/surrogate.cpp policy/bspline.cpp policy/toy.cpp policy/study.cpp
+  PUBLIC_DEPS hemline::core Eigen3::Eigen)

@@ -13,6 +13,8 @@ void add_convert(CLI::App& app);
 void add_demo(CLI::App& app);
 void add_filter(CLI::App& app);
 void add_model(CLI::App& app);
+void add_policy(CLI::App& app);
+void add_policy_study(CLI::App& policy);
 
 /// Summary of any file hemline reads (PCD, PLY, OBJ, PNG/JPEG, camera JSON, sequence directory).
 /// @throws InvalidArgument if the file cannot be read or its type is unknown.

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   hemline::cli::add_demo(app);
   hemline::cli::add_filter(app);
   hemline::cli::add_model(app);
+  hemline::cli::add_policy(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,244 @@
+// hemline policy study: the toy-problem hyperparameter study of thesis Figure 6.8 — six panels of
+// "share of learning sessions solved after e episodes" (SVG + PNG each), curves.csv, sessions.csv
+// (resumable), findings.json with the thesis's qualitative findings checked; and
+// hemline policy toy: the toy problem of Figure 6.7 as a picture.
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "commands.hpp"
+#include "hemline/core/error.hpp"
+#include "hemline/policy/bspline.hpp"
+#include "hemline/policy/study.hpp"
+
+namespace hemline::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"};
+
+cv::Scalar bgr(const std::string& hex) {
+  const int v = std::stoi(hex.substr(1), nullptr, 16);
+  return {static_cast<double>(v & 255), static_cast<double>((v >> 8) & 255),
+          static_cast<double>(v >> 16)};
+}
+
+// A simple line chart written both as SVG and PNG.
+struct Chart {
+  int w = 520, h = 360, left = 56, right = 16, top = 30, bottom = 46;
+  double x0, x1, y0, y1;
+  std::string title, xlabel, ylabel;
+  std::ostringstream svg;
+  cv::Mat img;
+  Chart(double ax0, double ax1, double ay0, double ay1) : x0(ax0), x1(ax1), y0(ay0), y1(ay1) {
+    img = cv::Mat(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  }
+  cv::Point2d at(double x, double y) const {
+    return {left + (x - x0) / (x1 - x0) * (w - left - right),
+            h - bottom - (y - y0) / (y1 - y0) * (h - top - bottom)};
+  }
+  void text(double px, double py, const std::string& s, int size = 12, bool centre = false) {
+    svg << "<text x=\"" << px << "\" y=\"" << py << "\" font-family=\"sans-serif\" font-size=\""
+        << size << "\"" << (centre ? " text-anchor=\"middle\"" : "") << ">" << s << "</text>\n";
+    const double scale = size / 28.0;
+    int base = 0;
+    const cv::Size ts = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
+    cv::putText(img, s, {static_cast<int>(centre ? px - ts.width / 2.0 : px), static_cast<int>(py)},
+                cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  void axes(int xticks, int yticks) {
+    const auto a = at(x0, y0), b = at(x1, y1);
+    svg << "<rect x=\"" << a.x << "\" y=\"" << b.y << "\" width=\"" << b.x - a.x << "\" height=\""
+        << a.y - b.y << "\" fill=\"none\" stroke=\"black\"/>\n";
+    cv::rectangle(img, cv::Point(static_cast<int>(a.x), static_cast<int>(b.y)),
+                  cv::Point(static_cast<int>(b.x), static_cast<int>(a.y)), cv::Scalar(0, 0, 0));
+    for (int i = 0; i <= xticks; ++i) {
+      const double x = x0 + (x1 - x0) * i / xticks;
+      const auto p = at(x, y0);
+      text(p.x, p.y + 16, to_message(std::round(x * 100) / 100), 11, true);
+    }
+    for (int i = 0; i <= yticks; ++i) {
+      const double y = y0 + (y1 - y0) * i / yticks;
+      const auto p = at(x0, y);
+      text(p.x - 40, p.y + 4, to_message(std::round(y * 100) / 100), 11);
+    }
+    text(w / 2.0, h - 8, xlabel, 12, true);
+    text(6, 18, title, 13);
+    svg << "<text x=\"14\" y=\"" << h / 2 << "\" font-family=\"sans-serif\" font-size=\"12\" "
+        << "transform=\"rotate(-90 14 " << h / 2 << ")\" text-anchor=\"middle\">" << ylabel
+        << "</text>\n";
+  }
+  void line(const std::vector<cv::Point2d>& data, const std::string& colour, double width = 2) {
+    svg << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"" << width
+        << "\" points=\"";
+    std::vector<cv::Point> pts;
+    for (const auto& d : data) {
+      const auto p = at(d.x, d.y);
+      svg << p.x << "," << p.y << " ";
+      pts.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    }
+    svg << "\"/>\n";
+    cv::polylines(img, pts, false, bgr(colour), static_cast<int>(width), cv::LINE_AA);
+  }
+  void band(const std::vector<cv::Point2d>& lower, const std::vector<cv::Point2d>& upper,
+            const std::string& colour) {
+    std::vector<cv::Point> pts;
+    svg << "<polygon fill=\"" << colour << "\" fill-opacity=\"0.35\" stroke=\"none\" points=\"";
+    auto push = [&](const cv::Point2d& d) {
+      const auto p = at(d.x, d.y);
+      svg << p.x << "," << p.y << " ";
+      pts.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    };
+    for (const auto& d : lower) push(d);
+    for (auto it = upper.rbegin(); it != upper.rend(); ++it) push(*it);
+    svg << "\"/>\n";
+    cv::Mat overlay = img.clone();
+    cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{pts}, bgr(colour), cv::LINE_AA);
+    cv::addWeighted(overlay, 0.35, img, 0.65, 0, img);
+  }
+  void save(const fs::path& stem) {
+    std::ofstream(stem.string() + ".svg")
+        << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h
+        << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+        << svg.str() << "</svg>\n";
+    cv::imwrite(stem.string() + ".png", img);
+  }
+};
+
+void draw_panel(const std::string& panel, const std::vector<policy::VariantResult>& rows,
+                const fs::path& stem) {
+  const int limit = static_cast<int>(rows.front().solved_after.size()) - 1;
+  Chart c(0, limit, 0, 1);
+  c.title = "Figure 6.8(" + panel + ")";
+  c.xlabel = "episodes";
+  c.ylabel = "share of sessions solved";
+  c.axes(6, 5);
+  int i = 0;
+  for (const auto& r : rows) {
+    std::vector<cv::Point2d> d;
+    for (int e = 0; e <= limit; ++e) d.emplace_back(e, r.solved_after[e]);
+    const std::string colour = kColours[i % 6];
+    c.line(d, colour);
+    const auto p = c.at(limit * 0.45, 0.05 + 0.07 * i);
+    c.line({{limit * 0.40, 0.06 + 0.07 * i}, {limit * 0.44, 0.06 + 0.07 * i}}, colour);
+    c.text(p.x, p.y, r.variant.label, 11);
+    ++i;
+  }
+  c.save(stem);
+}
+
+void draw_toy(const policy::ToyGeometry& g, const fs::path& stem) {
+  Chart c(0, kPi, 0, kPi / 2);
+  c.title = "Toy problem (Figure 6.7): success tube (green), early failure (red)";
+  c.xlabel = "theta (rad), back pole 0 -> front pole pi";
+  c.ylabel = "phi (rad)";
+  std::vector<cv::Point2d> lo, hi, red_lo, red_hi;
+  for (int i = 0; i <= 180; ++i) {
+    const double t = kPi * i / 180, m = policy::toy_center(g, t);
+    lo.emplace_back(t, m - g.half_width);
+    hi.emplace_back(t, m + g.half_width);
+    red_lo.emplace_back(t, 0);
+    red_hi.emplace_back(t, m - g.half_width - g.gap);
+  }
+  c.band(red_lo, red_hi, "#d62728");
+  c.band(lo, hi, "#2ca02c");
+  c.axes(6, 4);
+  // Example paths: success (the centre, N = 10 least squares would be overkill: sampled centre),
+  // early failure (too low), failure at release (too high).
+  auto path = [&](const std::vector<double>& ctrl, const std::string& colour) {
+    const policy::UniformBSpline b(ctrl, 0, kPi);
+    std::vector<cv::Point2d> d;
+    for (int i = 0; i <= 180; ++i) d.emplace_back(kPi * i / 180, b(kPi * i / 180));
+    c.line(d, colour);
+  };
+  std::vector<double> centre(30);
+  for (int i = 0; i < 30; ++i) centre[i] = policy::toy_center(g, kPi * i / 29);
+  path(centre, "#1f77b4");
+  std::vector<double> low = centre, high(6, 1.35);
+  for (auto& v : low) v = std::max(0.0, v - 2.5 * g.half_width);
+  path(low, "#e377c2");
+  path(high, "#ff7f0e");
+  c.save(stem);
+}
+
+json finding_json(const policy::Finding& f) {
+  return {{"panel", f.panel}, {"claim", f.claim}, {"measured", f.measured}, {"holds", f.holds}};
+}
+
+}  // namespace
+
+void add_policy_study(CLI::App& policy) {
+  auto* study = policy.add_subcommand(
+      "study", "Reproduce the toy-problem hyperparameter study of Figure 6.8 (resumable)");
+  auto out = std::make_shared<std::string>("out/policy-study");
+  auto sessions = std::make_shared<int>(1000);
+  auto threads = std::make_shared<int>(0);
+  study->add_option("--out", *out, "Output directory (default out/policy-study)");
+  study->add_option("--sessions", *sessions, "Sessions per variant (default 1000)");
+  study->add_option("--threads", *threads, "Worker threads (default: all cores)");
+  study->callback([out, sessions, threads] {
+    const fs::path dir = *out;
+    const policy::ToyGeometry geometry;
+    const auto variants = policy::figure_6_8_variants();
+    policy::StudyOptions o;
+    o.sessions = *sessions;
+    o.threads = *threads;
+    o.out = dir;
+    const auto start = std::chrono::steady_clock::now();
+    o.progress = [start](long done, long total) {
+      const double s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::cerr << "\rstudy: " << done << "/" << total << " sessions, " << std::lround(s) << " s"
+                << std::flush;
+    };
+    const auto results = policy::run_study(variants, geometry, o);
+    std::cerr << "\n";
+    std::ofstream curves(dir / "curves.csv");
+    curves << "panel,label,episodes,solved_share\n";
+    json summary = json::array();
+    for (const auto& r : results) {
+      for (std::size_t e = 0; e < r.solved_after.size(); ++e)
+        curves << r.variant.panel << ",\"" << r.variant.label << "\"," << e << ","
+               << r.solved_after[e] << "\n";
+      summary.push_back(
+          {{"panel", r.variant.panel},
+           {"label", r.variant.label},
+           {"key", r.variant.key()},
+           {"solved_share", r.solved_share},
+           {"median_episodes",
+            std::isnan(r.median_episodes) ? json(nullptr) : json(r.median_episodes)}});
+    }
+    for (const char* p : {"a", "b", "c", "d", "e", "f"}) {
+      std::vector<policy::VariantResult> rows;
+      for (const auto& r : results)
+        if (r.variant.panel == p) rows.push_back(r);
+      draw_panel(p, rows, dir / (std::string("figure_6_8_") + p));
+    }
+    draw_toy(geometry, dir / "figure_6_7_toy");
+    const auto findings = policy::check_findings(results);
+    json fj = json::array();
+    int holding = 0;
+    for (const auto& f : findings) {
+      fj.push_back(finding_json(f));
+      holding += f.holds;
+      std::cout << "(" << f.panel << ") " << (f.holds ? "holds:   " : "differs: ") << f.claim
+                << "\n      " << f.measured << "\n";
+    }
+    std::ofstream(dir / "study.json")
+        << json{{"sessions", *sessions}, {"variants", summary}, {"findings", fj}}.dump(2) << "\n";
+    std::cout << holding << "/" << findings.size() << " findings of thesis 6.3.2 hold; wrote "
+              << "figure_6_8_{a..f}.{svg,png}, figure_6_7_toy.{svg,png}, curves.csv, "
+                 "sessions.csv, study.json to "
+              << dir.string() << "\n";
+  });
+}
+
+}  // namespace hemline::cli

@@ -1,0 +1,99 @@
+// Learning sessions on the toy problem and the hyperparameter study of thesis Figure 6.8.
+//
+// A session learns from the initial policy (every control point at φ_init, above the tube) with
+// surrogate-assisted Active-CMA-ES (control points bounded to [0, π/2]) until the current optimal
+// policy — the distribution mean — lies in the success tube; it fails when it has used
+// `episode_limit` (300) real episodes or the optimiser stops on its own (converged elsewhere).
+// Sessions are seeded from (variant key, session index), so results do not depend on threads and
+// an interrupted study resumes exactly.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "hemline/policy/surrogate.hpp"
+#include "hemline/policy/toy.hpp"
+
+namespace hemline::policy {
+
+struct LearnerSettings {
+  int control_points = 6;                     ///< N (= n)
+  double c_contact = 0.1;                     ///< eq. 6.9
+  double sigma0 = std::numbers::pi / 8;       ///< initial step size (rad)
+  int preselect = 60;                         ///< λ_pre, 0 = no pre-selection
+  double replace_share = 0;                   ///< share of evaluations replaced by the model
+  int k = 2;                                  ///< k-NN neighbours
+  double sigma_delay = std::numbers::pi / 8;  ///< Gaussian delay on θ_fail (rad)
+  PreselectionMode mode = PreselectionMode::Rank;
+  SurrogateMetric metric = SurrogateMetric::Mahalanobis;
+  double phi_init = 1.4;  ///< initial control points (rad)
+  int episode_limit = 300;
+};
+
+/// @throws InvalidArgument for N < 4, σ₀ ≤ 0, φ_init outside [0, π/2], episode_limit < 1, and the
+///   checks of ToyProblem / SurrogateCmaes.
+void validate(const LearnerSettings& s);
+
+struct SessionResult {
+  bool solved = false;
+  int episodes = 0;  ///< real episodes used (until solved, or in all)
+  StopReason stop = StopReason::None;
+};
+
+/// One learning session.
+SessionResult run_session(const ToyGeometry& geometry, const LearnerSettings& settings,
+                          std::uint64_t seed);
+
+/// One line of a Figure 6.8 panel.
+struct StudyVariant {
+  std::string panel;  ///< "a" … "f"
+  std::string label;  ///< e.g. "N = 6"
+  LearnerSettings settings;
+  /// Stable text of the settings (seeds and resume files use it).
+  std::string key() const;
+};
+
+/// The six panels: (a) N, (b) c_contact, (c) σ₀, (d) surrogate use (none, pre-selection λ_pre 20 /
+/// 60, the thesis's plain rank pre-selection, replacement), (e) k, (f) σ_delay; every other
+/// parameter at the base setting (LearnerSettings defaults).
+std::vector<StudyVariant> figure_6_8_variants();
+
+struct StudyOptions {
+  int sessions = 1000;
+  int threads = 0;  ///< 0 = hardware concurrency
+  /// Directory for sessions.csv (appended as sessions finish; an existing file is resumed).
+  /// Empty = in memory only.
+  std::filesystem::path out;
+  /// Called now and then from the calling thread with (sessions done, sessions total).
+  std::function<void(long, long)> progress;
+};
+
+struct VariantResult {
+  StudyVariant variant;
+  std::vector<SessionResult> sessions;
+  /// solved_after[e] = share of sessions solved with ≤ e episodes, e = 0 … episode_limit.
+  std::vector<double> solved_after;
+  double solved_share = 0;     ///< at the episode limit
+  double median_episodes = 0;  ///< of the solved sessions (NaN if none)
+};
+
+/// Runs every session of every variant (in parallel), resuming from options.out/sessions.csv.
+/// @throws InvalidArgument if sessions < 1, the variants are invalid or repeat a key, or the
+///   resume file belongs to another study (other geometry or variants) or is malformed.
+std::vector<VariantResult> run_study(const std::vector<StudyVariant>& variants,
+                                     const ToyGeometry& geometry, const StudyOptions& options);
+
+/// A qualitative finding of the thesis (6.3.2), checked on study results.
+struct Finding {
+  std::string panel, claim, measured;
+  bool holds = false;
+};
+/// Checks the seven findings on the results of figure_6_8_variants().
+/// @throws InvalidArgument if a variant the findings need is missing.
+std::vector<Finding> check_findings(const std::vector<VariantResult>& results);
+
+}  // namespace hemline::policy
