@@ -23,7 +23,7 @@ demo: build
 test: build
 	ctest --preset $(PRESET)
 
-## Benchmarks side by side with peers (installs PCL for the comparison)
+## Benchmarks side by side with peers (installs PCL, pagmo, python3-cmaes for the comparison)
 bench:
 	@scripts/install-deps.sh --bench
 	@cmake --preset default >/dev/null
@@ -31,6 +31,7 @@ bench:
 	./build/bench/pcd_read_bench
 	./build/bench/filter_bench
 	./build/bench/model_bench
+	bench/cmaes_bench.sh build out/cmaes-bench
 
 ## libFuzzer + ASan/UBSan on the PCD and PLY readers (60 s each)
 fuzz: deps

@@ -25,6 +25,8 @@
 namespace py = pybind11;
 using namespace hemline;
 
+void bind_policy(py::module_& m);  // bind_policy.cpp
+
 namespace {
 
 // Shape of a per-point channel with `comps` components: (H, W[, comps]) or (N[, comps]).
@@ -347,6 +349,7 @@ PYBIND11_MODULE(_hemline, m) {
   py::register_exception<InvalidArgument>(m, "InvalidArgument", PyExc_ValueError);
   bind_filter(m);
   bind_model(m);
+  bind_policy(m);
 
   // ---- OrganizedCloud ----
   py::class_<OrganizedCloud>(

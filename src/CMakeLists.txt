@@ -33,6 +33,11 @@ hemline_add_module(model
   SOURCES model/constraints.cpp model/abcm.cpp model/experiments.cpp
   PUBLIC_DEPS hemline::core hemline::topology)
 
+hemline_add_module(head
+  SOURCES head/coordinates.cpp
+  PUBLIC_DEPS hemline::core Eigen3::Eigen)
+
 hemline_add_module(policy
   SOURCES policy/cmaes.cpp policy/surrogate.cpp policy/bspline.cpp policy/toy.cpp policy/study.cpp
-  PUBLIC_DEPS hemline::core Eigen3::Eigen)
+          policy/head_policy.cpp
+  PUBLIC_DEPS hemline::core hemline::head Eigen3::Eigen)

@@ -30,6 +30,7 @@ struct PipeOptions {
   std::string metric = "mahalanobis";
   std::size_t archive = 2000;
   double min_tau = 0.3;
+  double share = 0.5;
 };
 
 policy::PreselectionCorrection parse_correction(const std::string& s) {
@@ -63,6 +64,7 @@ void run_pipe(const PipeOptions& po) {
   so.replace_share = po.replace;
   so.max_archive = po.archive;
   so.min_rank_correlation = po.min_tau;
+  so.preselect_share = po.share;
   require(po.mode == "length" || po.mode == "rank", "--mode '", po.mode,
           "' is not one of length, rank");
   so.mode = po.mode == "length" ? policy::PreselectionMode::LengthPreserving
@@ -132,6 +134,7 @@ void add_policy(CLI::App& app) {
   pipe->add_option(
       "--min-tau", po->min_tau,
       "Use the model only after a generation where its Kendall tau >= this (0.3; -1 = always)");
+  pipe->add_option("--share", po->share, "Share of the population chosen by the model (0.5)");
   pipe->add_option("--archive", po->archive, "Newest real evaluations kept by the model (2000)");
   pipe->callback([po] { run_pipe(*po); });
   add_policy_study(*policy);

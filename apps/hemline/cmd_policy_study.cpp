@@ -4,6 +4,7 @@
 // hemline policy toy: the toy problem of Figure 6.7 as a picture.
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <numbers>
@@ -29,6 +30,12 @@ cv::Scalar bgr(const std::string& hex) {
   const int v = std::stoi(hex.substr(1), nullptr, 16);
   return {static_cast<double>(v & 255), static_cast<double>((v >> 8) & 255),
           static_cast<double>(v >> 16)};
+}
+
+std::string tick(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
 }
 
 // A simple line chart written both as SVG and PNG.
@@ -63,12 +70,12 @@ struct Chart {
     for (int i = 0; i <= xticks; ++i) {
       const double x = x0 + (x1 - x0) * i / xticks;
       const auto p = at(x, y0);
-      text(p.x, p.y + 16, to_message(std::round(x * 100) / 100), 11, true);
+      text(p.x, p.y + 16, tick(x), 11, true);
     }
     for (int i = 0; i <= yticks; ++i) {
       const double y = y0 + (y1 - y0) * i / yticks;
       const auto p = at(x0, y);
-      text(p.x - 40, p.y + 4, to_message(std::round(y * 100) / 100), 11);
+      text(p.x - 40, p.y + 4, tick(y), 11);
     }
     text(w / 2.0, h - 8, xlabel, 12, true);
     text(6, 18, title, 13);
@@ -117,6 +124,9 @@ void draw_panel(const std::string& panel, const std::vector<policy::VariantResul
                 const fs::path& stem) {
   const int limit = static_cast<int>(rows.front().solved_after.size()) - 1;
   Chart c(0, limit, 0, 1);
+  c.w = 700;
+  c.right = 196;  // legend
+  c.img = cv::Mat(c.h, c.w, CV_8UC3, cv::Scalar(255, 255, 255));
   c.title = "Figure 6.8(" + panel + ")";
   c.xlabel = "episodes";
   c.ylabel = "share of sessions solved";
@@ -127,9 +137,10 @@ void draw_panel(const std::string& panel, const std::vector<policy::VariantResul
     for (int e = 0; e <= limit; ++e) d.emplace_back(e, r.solved_after[e]);
     const std::string colour = kColours[i % 6];
     c.line(d, colour);
-    const auto p = c.at(limit * 0.45, 0.05 + 0.07 * i);
-    c.line({{limit * 0.40, 0.06 + 0.07 * i}, {limit * 0.44, 0.06 + 0.07 * i}}, colour);
-    c.text(p.x, p.y, r.variant.label, 11);
+    const double ly = 0.95 - 0.08 * i;
+    c.line({{limit * 1.03, ly}, {limit * 1.09, ly}}, colour);
+    const auto p = c.at(limit * 1.11, ly);
+    c.text(p.x, p.y + 4, r.variant.label, 11);
     ++i;
   }
   c.save(stem);

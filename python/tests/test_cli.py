@@ -105,3 +105,30 @@ def test_model_experiments_verb(tmp_path):
     for n in r:
         assert (tmp_path / f"{n}.svg").read_text().startswith("<svg") and (tmp_path / f"{n}.png").exists()
     assert "fig5.2_smoothness" in p.stdout
+
+
+def test_policy_study_writes_panels_and_resumes(tmp_path):
+    out = tmp_path / "study"
+    p = run("policy", "study", "--sessions", "3", "--threads", "2", "--out", out)
+    assert "findings of thesis 6.3.2" in p.stdout
+    for panel in "abcdef":
+        assert (out / f"figure_6_8_{panel}.png").stat().st_size > 0
+        assert (out / f"figure_6_8_{panel}.svg").stat().st_size > 0
+    study = json.loads((out / "study.json").read_text())
+    assert len(study["findings"]) == 7 and len(study["variants"]) == 31
+    rows = (out / "sessions.csv").read_text().splitlines()
+    assert len(rows) == 3 + 26 * 3  # header lines + one per distinct setting and session
+    run("policy", "study", "--sessions", "3", "--threads", "1", "--out", out)
+    assert (out / "sessions.csv").read_text().splitlines() == rows  # resumed, nothing recomputed
+
+
+def test_policy_pipe_speaks_the_benchmark_protocol():
+    msg = "INIT 2 5 1000 0\nX0 1 1\nSIGMA0 0.5\n" + "".join(
+        "TELL " + " ".join(["1.0"] * 6) + "\n" for _ in range(3)) + "STOP\n"
+    p = subprocess.run([CLI, "policy", "pipe"], input=msg, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.splitlines()
+    assert lines[0] == "ASK 6" and len(lines[1].split()) == 2
+    assert lines[-1].startswith("STAT 3 ")
+    bad = subprocess.run([CLI, "policy", "pipe"], input="HELLO\n", capture_output=True, text=True)
+    assert bad.returncode != 0 and "INIT" in bad.stderr

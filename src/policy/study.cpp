@@ -87,6 +87,8 @@ SessionResult run_session(const ToyGeometry& geometry, const LearnerSettings& s,
   so.k = s.k;
   so.mode = s.mode;
   so.metric = s.metric;
+  so.preselect_share = s.preselect_share;
+  so.min_rank_correlation = s.min_rank_correlation;
   SurrogateCmaes es(Vector::Constant(n, s.phi_init), s.sigma0, co, so);
   std::mt19937_64 rng(splitmix(seed ^ 0xD1B54A32D192ED03ULL));
   SessionResult r;
@@ -118,7 +120,8 @@ std::string StudyVariant::key() const {
   return to_message("N=", s.control_points, ";c=", s.c_contact, ";sigma0=", s.sigma0,
                     ";pre=", s.preselect, ";replace=", s.replace_share, ";k=", s.k,
                     ";delay=", s.sigma_delay, ";mode=", static_cast<int>(s.mode),
-                    ";metric=", static_cast<int>(s.metric), ";init=", s.phi_init,
+                    ";metric=", static_cast<int>(s.metric), ";share=", s.preselect_share,
+                    ";tau=", s.min_rank_correlation, ";init=", s.phi_init,
                     ";limit=", s.episode_limit);
 }
 
@@ -138,15 +141,17 @@ std::vector<StudyVariant> figure_6_8_variants() {
   for (const int d : {32, 16, 8, 4, 2})
     add("c", to_message("sigma0 = pi/", d), [&](LearnerSettings& s) { s.sigma0 = kPi / d; });
   add("d", "no surrogate", [](LearnerSettings& s) { s.preselect = 0; });
-  add("d", "pre-selection, lambda_pre = 20", [](LearnerSettings& s) { s.preselect = 20; });
-  add("d", "pre-selection, lambda_pre = 60", [](LearnerSettings&) {});
-  add("d", "pre-selection 60, thesis form (rank, Euclidean)", [](LearnerSettings& s) {
-    s.mode = PreselectionMode::Rank;
-    s.metric = SurrogateMetric::Euclidean;
+  add("d", "pre-select 20", [](LearnerSettings& s) { s.preselect = 20; });
+  add("d", "pre-select 60", [](LearnerSettings&) {});
+  add("d", "pre 60, corrected", [](LearnerSettings& s) {
+    const SurrogateOptions corrected;
+    s.mode = corrected.mode;
+    s.metric = corrected.metric;
+    s.preselect_share = corrected.preselect_share;
+    s.min_rank_correlation = corrected.min_rank_correlation;
   });
-  add("d", "pre-selection 60 + 1/3 replaced",
-      [](LearnerSettings& s) { s.replace_share = 1.0 / 3; });
-  add("d", "1/3 replaced, no pre-selection", [](LearnerSettings& s) {
+  add("d", "pre 60 + 1/3 repl.", [](LearnerSettings& s) { s.replace_share = 1.0 / 3; });
+  add("d", "1/3 replaced", [](LearnerSettings& s) {
     s.preselect = 0;
     s.replace_share = 1.0 / 3;
   });
@@ -379,8 +384,8 @@ std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {
     f.push_back({"c", "robust to sigma0", m + "spread " + pct(hi - lo), hi - lo <= 0.1});
   }
   const auto& none = get("d", "no surrogate");
-  const auto& pre60 = get("d", "pre-selection, lambda_pre = 60");
-  const auto& repl = get("d", "pre-selection 60 + 1/3 replaced");
+  const auto& pre60 = get("d", "pre-select 60");
+  const auto& repl = get("d", "pre 60 + 1/3 repl.");
   f.push_back(
       {"d", "pre-selection with lambda_pre = 60 speeds learning greatly",
        to_message("median episodes: no surrogate ", med(none.median_episodes), ", lambda_pre 60 ",

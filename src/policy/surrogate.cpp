@@ -75,6 +75,8 @@ SurrogateCmaes::SurrogateCmaes(const Vector& x0, double sigma0, const CmaesOptio
   require(surrogate.preselect == 0 || surrogate.preselect > lambda,
           "SurrogateCmaes: preselect = ", surrogate.preselect,
           " must be 0 (off) or larger than the population size ", lambda);
+  require(surrogate.preselect_share > 0 && surrogate.preselect_share <= 1,
+          "SurrogateCmaes: preselect_share = ", surrogate.preselect_share, " must be in (0, 1]");
   require(surrogate.replace_share >= 0 && surrogate.replace_share < 1,
           "SurrogateCmaes: replace_share = ", surrogate.replace_share, " must be in [0, 1)");
 }
@@ -103,13 +105,16 @@ const std::vector<Vector>& SurrogateCmaes::ask() {
     es_.keep(idx, true);
   } else if (opt_.preselect > 0 && model_ready) {
     const auto& cand = es_.ask(opt_.preselect);
+    const int chosen = std::max(1, static_cast<int>(std::lround(opt_.preselect_share * lambda)));
+    const int free = lambda - chosen;  // the first `free` draws are kept as they are
     std::vector<double> pred(cand.size());
-    for (std::size_t i = 0; i < cand.size(); ++i)
+    for (std::size_t i = free; i < cand.size(); ++i)
       pred[i] = model_.predict(es_.current_genotypes()[i]);
-    std::vector<int> idx(cand.size());
-    std::iota(idx.begin(), idx.end(), 0);
+    std::vector<int> idx(cand.size() - free);
+    std::iota(idx.begin(), idx.end(), free);
     std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return pred[a] < pred[b]; });
-    idx.resize(lambda);
+    idx.resize(chosen);
+    for (int i = 0; i < free; ++i) idx.push_back(i);
     es_.keep(idx, true);
   } else {
     es_.ask();
@@ -139,6 +144,14 @@ const std::vector<Vector>& SurrogateCmaes::ask() {
 void SurrogateCmaes::tell(std::span<const double> values) {
   require(values.size() == real_.size(), "SurrogateCmaes::tell: got ", values.size(),
           " values for ", real_.size(), " candidates");
+  const bool uses_model = opt_.preselect > 0 || opt_.replace_share > 0;
+  if (!uses_model) {  // plain Active-CMA-ES: no archive to keep
+    for (std::size_t j = 0; j < values.size(); ++j) set_values_[real_index_[j]] = values[j];
+    real_evaluations_ += static_cast<long>(values.size());
+    es_.tell(set_values_);
+    real_.clear();
+    return;
+  }
   if (static_cast<int>(model_.size()) >= es_.parameters().lambda) {
     std::vector<double> pred, truth;
     for (std::size_t j = 0; j < values.size(); ++j) {

@@ -79,7 +79,8 @@ int solved(SurrogateMetric metric, PreselectionMode mode) {
     so.k = 5;
     so.metric = metric;
     so.mode = mode;
-    so.min_rank_correlation = -1;  // the model in every generation: the metric alone decides
+    so.min_rank_correlation = -1;  // the model in every generation, choosing the whole
+    so.preselect_share = 1;        // population: the metric alone decides
     SurrogateCmaes es(Vector::Constant(2, 3.0), 2.0, co, so);
     while (es.stop() == StopReason::None) {
       const auto& xs = es.ask();

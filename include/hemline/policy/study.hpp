@@ -28,9 +28,14 @@ struct LearnerSettings {
   double replace_share = 0;                   ///< share of evaluations replaced by the model
   int k = 2;                                  ///< k-NN neighbours
   double sigma_delay = std::numbers::pi / 8;  ///< Gaussian delay on θ_fail (rad)
+  // The surrogate scheme of the thesis (the study reproduces its Figure 6.8): a Euclidean k-NN
+  // ranks λ_pre candidates and all λ evaluated ones are its choice, every generation. Panel (d)
+  // adds hemline's corrected scheme (SurrogateOptions defaults) for comparison.
   PreselectionMode mode = PreselectionMode::Rank;
-  SurrogateMetric metric = SurrogateMetric::Mahalanobis;
-  double phi_init = 1.4;  ///< initial control points (rad)
+  SurrogateMetric metric = SurrogateMetric::Euclidean;
+  double preselect_share = 1;        ///< see SurrogateOptions
+  double min_rank_correlation = -1;  ///< see SurrogateOptions (−1: model always used)
+  double phi_init = 1.4;             ///< initial control points (rad)
   int episode_limit = 300;
 };
 
@@ -57,9 +62,10 @@ struct StudyVariant {
   std::string key() const;
 };
 
-/// The six panels: (a) N, (b) c_contact, (c) σ₀, (d) surrogate use (none, pre-selection λ_pre 20 /
-/// 60, the thesis's plain rank pre-selection, replacement), (e) k, (f) σ_delay; every other
-/// parameter at the base setting (LearnerSettings defaults).
+/// The six panels: (a) N, (b) c_contact, (c) σ₀, (d) surrogate use ("no surrogate", "pre-select
+/// 20", "pre-select 60", "pre 60, corrected" = hemline's default scheme of SurrogateOptions, "pre
+/// 60 + 1/3 repl.", "1/3 replaced"), (e) k, (f) σ_delay; every other parameter at the base setting
+/// (LearnerSettings defaults).
 std::vector<StudyVariant> figure_6_8_variants();
 
 struct StudyOptions {

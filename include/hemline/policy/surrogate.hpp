@@ -8,9 +8,12 @@
 // ellipsoid). The cause is the Euclidean k-NN distance: the nearest archive points lie along the
 // short axes of C, so the model prefers steps along them, the rank-μ update shrinks C there, and C
 // collapses. Measuring distances in the search distribution's coordinates (Mahalanobis, C^{-1/2}/σ)
-// removes that bias (15/15); the kept steps are told with Mahalanobis-length clipping
-// (PreselectionCorrection::MahalanobisClip) and the model is switched off for a generation after
-// it ranked the previous one poorly (Kendall τ < 0.3). `bench/cmaes_bench.sh` compares the schemes.
+// removes that bias (15/15). Further, measured on sphere / rotated ellipsoid / Rosenbrock in
+// 2–10-D: the model chooses only half of the population (the other half are plain i.i.d. draws,
+// which keeps the exploration pre-selection would otherwise starve — fewer runs end in Rosenbrock's
+// local minimum), the kept steps are told with Mahalanobis-length clipping
+// (PreselectionCorrection::MahalanobisClip), and the model sits out a generation after it ranked
+// the previous one poorly (Kendall τ < 0.3). `bench/cmaes_bench.sh` measures the result.
 #pragma once
 
 #include <cstddef>
@@ -71,6 +74,9 @@ struct SurrogateOptions {
   /// λ_pre: candidates drawn per generation before pre-selection; 0 = no pre-selection.
   /// Must be 0 or > λ.
   int preselect = 0;
+  /// Share of the λ candidates chosen by the model; the others are the first i.i.d. draws, kept
+  /// unconditionally (exploration the model cannot veto). In (0, 1].
+  double preselect_share = 0.5;
   /// Share of each generation's λ candidates whose value comes from the model instead of a real
   /// evaluation, in [0, 1). The replaced candidates are chosen at random.
   double replace_share = 0;
