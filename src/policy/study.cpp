@@ -50,6 +50,17 @@ double median_of(std::vector<int> v) {
 
 }  // namespace
 
+SurrogateOptions thesis_surrogate() {
+  SurrogateOptions o;
+  o.preselect = 60;
+  o.k = 2;
+  o.mode = PreselectionMode::Rank;
+  o.metric = SurrogateMetric::Euclidean;
+  o.preselect_share = 1;
+  o.min_rank_correlation = -1;
+  return o;
+}
+
 void validate(const LearnerSettings& s) {
   require(s.control_points >= 4, "LearnerSettings: control_points N = ", s.control_points,
           " must be >= 4 (cubic B-spline)");
@@ -59,10 +70,6 @@ void validate(const LearnerSettings& s) {
           "LearnerSettings: phi_init = ", s.phi_init, " must be in [0, pi/2]");
   require(s.episode_limit >= 1, "LearnerSettings: episode_limit = ", s.episode_limit,
           " must be >= 1");
-  require(s.k >= 1, "LearnerSettings: k = ", s.k, " must be >= 1");
-  require(s.replace_share >= 0 && s.replace_share < 1,
-          "LearnerSettings: replace_share = ", s.replace_share, " must be in [0, 1)");
-  require(s.preselect >= 0, "LearnerSettings: preselect = ", s.preselect, " must be >= 0");
   ToyProblem p;
   p.c_contact = s.c_contact;
   p.sigma_delay = s.sigma_delay;
@@ -81,15 +88,7 @@ SessionResult run_session(const ToyGeometry& geometry, const LearnerSettings& s,
   CmaesOptions co;
   co.seed = seed;
   co.bounds = Bounds{Vector::Zero(n), Vector::Constant(n, kPi / 2)};
-  SurrogateOptions so;
-  so.preselect = s.preselect;
-  so.replace_share = s.replace_share;
-  so.k = s.k;
-  so.mode = s.mode;
-  so.metric = s.metric;
-  so.preselect_share = s.preselect_share;
-  so.min_rank_correlation = s.min_rank_correlation;
-  SurrogateCmaes es(Vector::Constant(n, s.phi_init), s.sigma0, co, so);
+  SurrogateCmaes es(Vector::Constant(n, s.phi_init), s.sigma0, co, s.surrogate);
   std::mt19937_64 rng(splitmix(seed ^ 0xD1B54A32D192ED03ULL));
   SessionResult r;
   std::vector<double> values;
@@ -117,12 +116,12 @@ SessionResult run_session(const ToyGeometry& geometry, const LearnerSettings& s,
 
 std::string StudyVariant::key() const {
   const auto& s = settings;
-  return to_message("N=", s.control_points, ";c=", s.c_contact, ";sigma0=", s.sigma0,
-                    ";pre=", s.preselect, ";replace=", s.replace_share, ";k=", s.k,
-                    ";delay=", s.sigma_delay, ";mode=", static_cast<int>(s.mode),
-                    ";metric=", static_cast<int>(s.metric), ";share=", s.preselect_share,
-                    ";tau=", s.min_rank_correlation, ";init=", s.phi_init,
-                    ";limit=", s.episode_limit);
+  return to_message(
+      "N=", s.control_points, ";c=", s.c_contact, ";sigma0=", s.sigma0,
+      ";pre=", s.surrogate.preselect, ";replace=", s.surrogate.replace_share, ";k=", s.surrogate.k,
+      ";delay=", s.sigma_delay, ";mode=", static_cast<int>(s.surrogate.mode),
+      ";metric=", static_cast<int>(s.surrogate.metric), ";share=", s.surrogate.preselect_share,
+      ";tau=", s.surrogate.min_rank_correlation, ";init=", s.phi_init, ";limit=", s.episode_limit);
 }
 
 std::vector<StudyVariant> figure_6_8_variants() {
@@ -140,23 +139,22 @@ std::vector<StudyVariant> figure_6_8_variants() {
         [&](LearnerSettings& s) { s.c_contact = std::strtod(c, nullptr); });
   for (const int d : {32, 16, 8, 4, 2})
     add("c", to_message("sigma0 = pi/", d), [&](LearnerSettings& s) { s.sigma0 = kPi / d; });
-  add("d", "no surrogate", [](LearnerSettings& s) { s.preselect = 0; });
-  add("d", "pre-select 20", [](LearnerSettings& s) { s.preselect = 20; });
+  add("d", "no surrogate", [](LearnerSettings& s) { s.surrogate.preselect = 0; });
+  add("d", "pre-select 20", [](LearnerSettings& s) { s.surrogate.preselect = 20; });
   add("d", "pre-select 60", [](LearnerSettings&) {});
   add("d", "pre 60, corrected", [](LearnerSettings& s) {
-    const SurrogateOptions corrected;
-    s.mode = corrected.mode;
-    s.metric = corrected.metric;
-    s.preselect_share = corrected.preselect_share;
-    s.min_rank_correlation = corrected.min_rank_correlation;
+    const int k = s.surrogate.k;
+    s.surrogate = SurrogateOptions{};
+    s.surrogate.preselect = 60;
+    s.surrogate.k = k;
   });
-  add("d", "pre 60 + 1/3 repl.", [](LearnerSettings& s) { s.replace_share = 1.0 / 3; });
+  add("d", "pre 60 + 1/3 repl.", [](LearnerSettings& s) { s.surrogate.replace_share = 1.0 / 3; });
   add("d", "1/3 replaced", [](LearnerSettings& s) {
-    s.preselect = 0;
-    s.replace_share = 1.0 / 3;
+    s.surrogate.preselect = 0;
+    s.surrogate.replace_share = 1.0 / 3;
   });
   for (const int k : {1, 2, 5, 10})
-    add("e", to_message("k = ", k), [&](LearnerSettings& s) { s.k = k; });
+    add("e", to_message("k = ", k), [&](LearnerSettings& s) { s.surrogate.k = k; });
   add("f", "sigma_delay = 0", [](LearnerSettings& s) { s.sigma_delay = 0; });
   for (const int d : {16, 8, 4, 2})
     add("f", to_message("sigma_delay = pi/", d),

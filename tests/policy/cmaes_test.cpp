@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "test_util.hpp"
 
@@ -11,6 +12,24 @@ namespace {
 
 double sphere(const Vector& x) {
   return x.squaredNorm();
+}
+
+// Ellipsoid of condition 1e6 rotated by a product of Givens rotations of angle `angle`.
+std::function<double(const Vector&)> rotated_ellipsoid(int n, double angle) {
+  Matrix R = Matrix::Identity(n, n);
+  for (int i = 0; i + 1 < n; ++i) {
+    Matrix G = Matrix::Identity(n, n);
+    G(i, i) = G(i + 1, i + 1) = std::cos(angle);
+    G(i, i + 1) = -std::sin(angle);
+    G(i + 1, i) = std::sin(angle);
+    R = G * R;
+  }
+  return [R, n](const Vector& x) {
+    const Vector z = R * x;
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += std::pow(1e6, i / (n - 1.0)) * z[i] * z[i];
+    return s;
+  };
 }
 
 TEST(Cmaes, DefaultParametersMatchTheTutorial) {
@@ -42,20 +61,7 @@ TEST(Cmaes, SolvesTheSphereIn10D) {
 
 TEST(Cmaes, LearnsARotatedEllipsoid) {
   const int n = 6;
-  Matrix R = Matrix::Identity(n, n);
-  for (int i = 0; i + 1 < n; ++i) {  // a fixed rotation: Givens products
-    Matrix G = Matrix::Identity(n, n);
-    G(i, i) = G(i + 1, i + 1) = std::cos(0.7);
-    G(i, i + 1) = -std::sin(0.7);
-    G(i + 1, i) = std::sin(0.7);
-    R = G * R;
-  }
-  auto f = [&](const Vector& x) {
-    const Vector z = R * x;
-    double s = 0;
-    for (int i = 0; i < n; ++i) s += std::pow(1e6, i / (n - 1.0)) * z[i] * z[i];
-    return s;
-  };
+  const auto f = rotated_ellipsoid(n, 0.7);
   MinimizeOptions o;
   o.cmaes.target = 1e-8;
   o.cmaes.max_evaluations = 20000;
@@ -122,20 +128,7 @@ TEST(Cmaes, NonFiniteValuesDoNotPoisonTheDistribution) {
 
 TEST(Cmaes, ActiveBeatsPassiveOnARotatedEllipsoid) {
   const int n = 10;
-  Matrix R = Matrix::Identity(n, n);
-  for (int i = 0; i + 1 < n; ++i) {
-    Matrix G = Matrix::Identity(n, n);
-    G(i, i) = G(i + 1, i + 1) = std::cos(1.1);
-    G(i, i + 1) = -std::sin(1.1);
-    G(i + 1, i) = std::sin(1.1);
-    R = G * R;
-  }
-  auto f = [&](const Vector& x) {
-    const Vector z = R * x;
-    double s = 0;
-    for (int i = 0; i < n; ++i) s += std::pow(1e6, i / (n - 1.0)) * z[i] * z[i];
-    return s;
-  };
+  const auto f = rotated_ellipsoid(n, 1.1);
   long active = 0, passive = 0;
   for (int seed = 1; seed <= 3; ++seed) {
     MinimizeOptions o;

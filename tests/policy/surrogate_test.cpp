@@ -67,6 +67,18 @@ double rotated_ellipsoid_2d(const Vector& x) {
   return z0 * z0 + 1e6 * z1 * z1;
 }
 
+// Runs es to its stop on f; returns the stop reason.
+template <class F>
+StopReason run_to_stop(SurrogateCmaes& es, F&& f) {
+  while (es.stop() == StopReason::None) {
+    const auto& xs = es.ask();
+    std::vector<double> v;
+    for (const auto& x : xs) v.push_back(f(x));
+    es.tell(v);
+  }
+  return es.stop();
+}
+
 int solved(SurrogateMetric metric, PreselectionMode mode) {
   int ok = 0;
   for (int seed = 1; seed <= 8; ++seed) {
@@ -82,13 +94,7 @@ int solved(SurrogateMetric metric, PreselectionMode mode) {
     so.min_rank_correlation = -1;  // the model in every generation, choosing the whole
     so.preselect_share = 1;        // population: the metric alone decides
     SurrogateCmaes es(Vector::Constant(2, 3.0), 2.0, co, so);
-    while (es.stop() == StopReason::None) {
-      const auto& xs = es.ask();
-      std::vector<double> v;
-      for (const auto& x : xs) v.push_back(rotated_ellipsoid_2d(x));
-      es.tell(v);
-    }
-    ok += es.stop() == StopReason::TargetReached;
+    ok += run_to_stop(es, rotated_ellipsoid_2d) == StopReason::TargetReached;
   }
   return ok;
 }
@@ -110,13 +116,8 @@ TEST(SurrogateCmaes, PreselectionSavesEvaluationsOnTheSphere) {
       so.preselect = preselect;
       so.k = 5;
       SurrogateCmaes es(Vector::Constant(6, 2.0), 2.0, co, so);
-      while (es.stop() == StopReason::None) {
-        const auto& xs = es.ask();
-        std::vector<double> v;
-        for (const auto& x : xs) v.push_back(x.squaredNorm());
-        es.tell(v);
-      }
-      EXPECT_EQ(es.stop(), StopReason::TargetReached);
+      EXPECT_EQ(run_to_stop(es, [](const Vector& x) { return x.squaredNorm(); }),
+                StopReason::TargetReached);
       evals += es.evaluations();
     }
     return evals;

@@ -20,27 +20,23 @@
 
 namespace hemline::policy {
 
+/// The surrogate scheme of the thesis, which the study reproduces (Figure 6.8): a Euclidean k-NN
+/// (k = 2) ranks λ_pre = 60 candidates and all λ evaluated ones are its choice, every generation.
+/// Panel (d) adds hemline's corrected scheme (SurrogateOptions defaults) for comparison.
+SurrogateOptions thesis_surrogate();
+
 struct LearnerSettings {
   int control_points = 6;                     ///< N (= n)
   double c_contact = 0.1;                     ///< eq. 6.9
   double sigma0 = std::numbers::pi / 8;       ///< initial step size (rad)
-  int preselect = 60;                         ///< λ_pre, 0 = no pre-selection
-  double replace_share = 0;                   ///< share of evaluations replaced by the model
-  int k = 2;                                  ///< k-NN neighbours
   double sigma_delay = std::numbers::pi / 8;  ///< Gaussian delay on θ_fail (rad)
-  // The surrogate scheme of the thesis (the study reproduces its Figure 6.8): a Euclidean k-NN
-  // ranks λ_pre candidates and all λ evaluated ones are its choice, every generation. Panel (d)
-  // adds hemline's corrected scheme (SurrogateOptions defaults) for comparison.
-  PreselectionMode mode = PreselectionMode::Rank;
-  SurrogateMetric metric = SurrogateMetric::Euclidean;
-  double preselect_share = 1;        ///< see SurrogateOptions
-  double min_rank_correlation = -1;  ///< see SurrogateOptions (−1: model always used)
-  double phi_init = 1.4;             ///< initial control points (rad)
+  SurrogateOptions surrogate = thesis_surrogate();
+  double phi_init = 1.4;  ///< initial control points (rad)
   int episode_limit = 300;
 };
 
 /// @throws InvalidArgument for N < 4, σ₀ ≤ 0, φ_init outside [0, π/2], episode_limit < 1, and the
-///   checks of ToyProblem / SurrogateCmaes.
+///   checks of ToyProblem (the surrogate options are checked when a session starts).
 void validate(const LearnerSettings& s);
 
 struct SessionResult {
