@@ -469,8 +469,10 @@ MinimizeResult minimize(const std::function<double(const Vector&)>& f, const Vec
   int lambda = 0;
   for (int restart = 0;; ++restart) {
     o.population = lambda;
-    if (options.cmaes.max_evaluations > 0)
+    if (options.cmaes.max_evaluations > 0) {
       o.max_evaluations = options.cmaes.max_evaluations - result.evaluations;
+      if (o.max_evaluations <= 0) break;  // budget spent exactly by the previous run
+    }
     o.seed = options.cmaes.seed + static_cast<std::uint64_t>(restart) * 0x9E3779B97F4A7C15ULL;
     Cmaes es(x0, sigma0, o);
     std::vector<double> values;

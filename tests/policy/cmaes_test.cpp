@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <numbers>
 
 #include "test_util.hpp"
 
@@ -140,6 +141,28 @@ TEST(Cmaes, ActiveBeatsPassiveOnARotatedEllipsoid) {
     passive += minimize(f, Vector::Constant(n, 1.0), 1.0, o).evaluations;
   }
   EXPECT_GT(static_cast<double>(passive) / active, 1.25);
+}
+
+TEST(Cmaes, IpopRestartsSolveRastrigin) {
+  auto rastrigin = [](const Vector& x) {
+    double s = 10.0 * x.size();
+    for (const double v : x) s += v * v - 10 * std::cos(2 * std::numbers::pi * v);
+    return s;
+  };
+  int plain = 0, ipop = 0;
+  for (int seed = 1; seed <= 6; ++seed) {
+    MinimizeOptions o;
+    o.cmaes.seed = seed;
+    o.cmaes.target = 1e-8;
+    o.cmaes.max_evaluations = 200000;
+    plain += minimize(rastrigin, Vector::Constant(5, 3.0), 2.0, o).value <= 1e-8;
+    o.restarts = 9;
+    const auto r = minimize(rastrigin, Vector::Constant(5, 3.0), 2.0, o);
+    ipop += r.value <= 1e-8;
+    EXPECT_LE(r.evaluations, 200000);
+  }
+  EXPECT_GE(ipop, plain + 3);
+  EXPECT_GE(ipop, 5);
 }
 
 TEST(Cmaes, BadInputIsNamed) {
