@@ -41,3 +41,8 @@ hemline_add_module(policy
   SOURCES policy/cmaes.cpp policy/surrogate.cpp policy/bspline.cpp policy/toy.cpp policy/study.cpp
           policy/head_policy.cpp
   PUBLIC_DEPS hemline::core hemline::head Eigen3::Eigen)
+
+hemline_add_module(sim
+  SOURCES sim/mesh_topology.cpp sim/garment.cpp
+  PUBLIC_DEPS hemline::core Eigen3::Eigen
+  PRIVATE_DEPS opencv::core opencv::imgproc)
