@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   hemline::cli::add_filter(app);
   hemline::cli::add_model(app);
   hemline::cli::add_policy(app);
+  hemline::cli::add_sim(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -132,3 +132,15 @@ def test_policy_pipe_speaks_the_benchmark_protocol():
     assert lines[-1].startswith("STAT 3 ")
     bad = subprocess.run([CLI, "policy", "pipe"], input="HELLO\n", capture_output=True, text=True)
     assert bad.returncode != 0 and "INIT" in bad.stderr
+
+
+def test_sim_drop_writes_mesh_picture_and_openings(tmp_path):
+    p = run("sim", "drop", "--garment", "leg_warmer", "--seconds", "0.25", "--out", tmp_path)
+    assert "2 openings" in p.stdout
+    for ext in ("ply", "obj", "png", "json"):
+        assert (tmp_path / f"leg_warmer.{ext}").stat().st_size > 0
+    j = json.loads((tmp_path / "leg_warmer.json").read_text())
+    assert sorted(o["name"] for o in j["openings"]) == ["bottom", "top"]
+    assert j["max_strain"] < 0.15
+    bad = run("sim", "drop", "--garment", "hat", "--out", tmp_path, check=False)
+    assert bad.returncode != 0 and "knit_cap" in bad.stderr

@@ -1,0 +1,153 @@
+// hemline sim drop: drops a generated garment onto the table (XPBD cloth, module sim) and writes
+// the final mesh (PLY + OBJ), a top-view PNG shaded by height with the openings drawn, and a JSON
+// with the numbers (openings with their ground-truth loops, max strain, timing).
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "commands.hpp"
+#include "hemline/core/error.hpp"
+#include "hemline/io/obj.hpp"
+#include "hemline/io/ply.hpp"
+#include "hemline/sim/cloth.hpp"
+#include "hemline/sim/garment.hpp"
+
+namespace hemline::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct DropOptions {
+  std::string garment = "knit_cap";
+  unsigned seed = 1;
+  std::string out = "out/sim";
+  double seconds = 2.0;
+  double spacing = 0.02;
+  int substeps = 8;
+  std::string material = "auto";
+};
+
+// Top view (x right, y up) of the mesh, 2 px per mm… scaled to fit 640 px; colour by height.
+void draw_top(const sim::Garment& g, const std::vector<Eigen::Vector3d>& x, const fs::path& png) {
+  Eigen::AlignedBox3d box;
+  for (const auto& p : x) box.extend(p);
+  const double span = std::max(box.sizes().x(), box.sizes().y());
+  const int size = 640;
+  const double scale = (size - 40) / std::max(span, 1e-6);
+  auto px = [&](const Eigen::Vector3d& p) {
+    return cv::Point(static_cast<int>(20 + (p.x() - box.min().x()) * scale),
+                     static_cast<int>(size - 20 - (p.y() - box.min().y()) * scale));
+  };
+  cv::Mat img(size, size, CV_8UC3, cv::Scalar(40, 40, 40));
+  // Painter's order: lowest triangles first.
+  std::vector<std::pair<double, int>> order;
+  for (std::size_t t = 0; t < g.mesh.triangles.size(); ++t) {
+    const auto& f = g.mesh.triangles[t];
+    order.emplace_back((x[f[0]].z() + x[f[1]].z() + x[f[2]].z()) / 3, static_cast<int>(t));
+  }
+  std::sort(order.begin(), order.end());
+  const double z0 = box.min().z(), dz = std::max(box.sizes().z(), 1e-6);
+  for (const auto& [z, t] : order) {
+    const auto& f = g.mesh.triangles[t];
+    const cv::Point tri[3] = {px(x[f[0]]), px(x[f[1]]), px(x[f[2]])};
+    const int shade = static_cast<int>(90 + 160 * (z - z0) / dz);
+    cv::fillConvexPoly(img, tri, 3, cv::Scalar(shade, shade * 0.8, 60), cv::LINE_AA);
+  }
+  const cv::Scalar colours[] = {{0, 0, 255}, {0, 255, 0}, {255, 128, 0}, {0, 255, 255}};
+  for (std::size_t o = 0; o < g.openings.size(); ++o) {
+    std::vector<cv::Point> pts;
+    for (const int v : g.openings[o].loop) pts.push_back(px(x[v]));
+    cv::polylines(img, pts, true, colours[o % 4], 2, cv::LINE_AA);
+    cv::putText(img, g.openings[o].name, pts.front() + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX,
+                0.45, colours[o % 4], 1, cv::LINE_AA);
+  }
+  cv::imwrite(png.string(), img);
+}
+
+void run_drop(const DropOptions& o) {
+  const sim::GarmentKind kind = sim::garment_kind(o.garment);
+  require(o.seconds > 0 && std::isfinite(o.seconds), "sim drop: --seconds ", o.seconds,
+          " must be > 0");
+  sim::GarmentOptions go;
+  go.spacing = o.spacing;
+  const sim::Garment g = sim::make_garment(kind, go);
+  sim::ClothMaterial mat;
+  if (o.material == "knit" || (o.material == "auto" && (kind == sim::GarmentKind::KnitCap ||
+                                                        kind == sim::GarmentKind::Stocking ||
+                                                        kind == sim::GarmentKind::LegWarmer)))
+    mat = sim::knit_material();
+  else if (o.material == "woven" || o.material == "auto")
+    mat = sim::woven_material();
+  else
+    fail("sim drop: --material '", o.material, "' is not one of auto, knit, woven");
+  // The garment lies flat (pattern plane = xy) 5 cm above the table, turned by a random angle
+  // about z and shifted by up to 2 cm (the seed), then falls.
+  std::mt19937 rng(o.seed);
+  std::uniform_real_distribution<double> angle(-3.14159, 3.14159), shift(-0.02, 0.02);
+  const Eigen::Isometry3d pose = Eigen::Translation3d(shift(rng), shift(rng), 0.05) *
+                                 Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ());
+  TriangleMesh start = g.mesh;
+  const Eigen::Vector3d centre = g.mesh.bounds().center();
+  for (auto& v : start.vertices) v = pose * (v - Eigen::Vector3d(centre.x(), centre.y(), 0));
+  sim::ClothOptions co;
+  co.substeps = o.substeps;
+  sim::Cloth cloth(start, mat, co);
+  cloth.add_collider(sim::PlaneShape{Eigen::Vector3d::UnitZ(), 0.0});
+  const int steps = static_cast<int>(std::lround(o.seconds * 240));
+  const auto t0 = std::chrono::steady_clock::now();
+  sim::StepReport r;
+  for (int s = 0; s < steps; ++s) {
+    r = cloth.step(1.0 / 240);
+    require(r.finite, "sim drop: the state became non-finite at step ", s);
+    if (s % 48 == 0) std::cerr << "\rsim: " << s << "/" << steps << " steps" << std::flush;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cerr << "\rsim: " << steps << "/" << steps << " steps\n";
+  const fs::path dir = o.out;
+  fs::create_directories(dir);
+  const TriangleMesh final_mesh = cloth.mesh();
+  io::write_ply(dir / (o.garment + ".ply"), final_mesh);
+  io::write_obj(dir / (o.garment + ".obj"), final_mesh);
+  draw_top(g, cloth.positions(), dir / (o.garment + ".png"));
+  json openings = json::array();
+  for (const auto& op : g.openings) openings.push_back({{"name", op.name}, {"loop", op.loop}});
+  const json j = {{"garment", o.garment},
+                  {"seed", o.seed},
+                  {"particles", final_mesh.vertices.size()},
+                  {"triangles", final_mesh.triangles.size()},
+                  {"simulated_s", o.seconds},
+                  {"wall_s", wall},
+                  {"real_time_factor", o.seconds / wall},
+                  {"max_strain", cloth.max_strain()},
+                  {"openings", openings}};
+  std::ofstream(dir / (o.garment + ".json")) << j.dump(2) << "\n";
+  std::cout << o.garment << ": " << final_mesh.vertices.size() << " particles, "
+            << g.openings.size() << " openings, " << o.seconds << " s simulated in " << wall
+            << " s (" << o.seconds / wall << "x real time), max strain " << cloth.max_strain()
+            << "; wrote " << (dir / (o.garment + ".{ply,obj,png,json}")).string() << "\n";
+}
+
+}  // namespace
+
+void add_sim(CLI::App& app) {
+  auto* sim = app.add_subcommand("sim", "The simulated workcell: cloth physics (XPBD)");
+  sim->require_subcommand(1);
+  auto* drop = sim->add_subcommand("drop", "Drop a generated garment onto the table");
+  auto o = std::make_shared<DropOptions>();
+  drop->add_option("--garment", o->garment,
+                   "knit_cap (default), stocking, leg_warmer, pants, sweater");
+  drop->add_option("--seed", o->seed, "Pose seed (default 1)");
+  drop->add_option("--out", o->out, "Output directory (default out/sim)");
+  drop->add_option("--seconds", o->seconds, "Simulated time (default 2)");
+  drop->add_option("--spacing", o->spacing, "Particle spacing in m (default 0.02)");
+  drop->add_option("--substeps", o->substeps, "XPBD substeps per 1/240 s step (default 8)");
+  drop->add_option("--material", o->material, "auto (default), knit, woven");
+  drop->callback([o] { run_drop(*o); });
+}
+
+}  // namespace hemline::cli

@@ -1,0 +1,108 @@
+// XPBD cloth (Macklin, Müller & Chentanez 2016; "small steps", Macklin et al. 2019): every step is
+// split into substeps, each predicting positions under gravity, resolving contacts with rigid
+// shapes (position-level Coulomb friction), then projecting once: stretch (compliant edge
+// constraints from a membrane stiffness in N/m), bending (dihedral-angle constraints from a bending
+// stiffness in N·m), a hard strain limit, and a last frictionless push out of the colliders.
+// Velocities follow from positions; a linear damping rate (1/s) is applied per substep.
+// Deterministic: the same inputs give bit-identical states on one build (fixed constraint order, no
+// threads).
+//
+// Units: metres, seconds, kilograms; gravity default (0, 0, −9.81).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "hemline/core/mesh.hpp"
+#include "hemline/sim/colliders.hpp"
+
+namespace hemline::sim {
+
+struct ClothMaterial {
+  double density = 0.25;           ///< areal density (kg/m²)
+  double stretch_stiffness = 300;  ///< membrane stiffness Y (N/m); ∞ = inextensible
+  double bend_stiffness = 2e-5;    ///< bending stiffness (N·m)
+  double max_strain = 0.15;        ///< hard strain limit: no edge longer than (1 + max) L₀
+  double damping = 0.5;            ///< velocity damping rate (1/s)
+  double friction_static = 0.6;    ///< μ_s against colliders
+  double friction_kinetic = 0.5;   ///< μ_k against colliders
+  double thickness = 0.003;        ///< contact margin (m)
+};
+/// Presets: knitted (soft, stretchy: cap, stocking) and woven (stiff: pants, sweater).
+ClothMaterial knit_material();
+ClothMaterial woven_material();
+/// @throws InvalidArgument on NaN, negative values, compliance < 0 (stiffness ≤ 0), μ_k > μ_s.
+void validate(const ClothMaterial& m);
+
+struct ClothOptions {
+  Eigen::Vector3d gravity{0, 0, -9.81};
+  int substeps = 8;
+};
+
+/// What a step did, and whether the state is still finite.
+struct StepReport {
+  bool finite = true;  ///< false: a NaN/inf appeared; the state was restored to before the step
+  double max_strain = 0;
+  int contacts = 0;
+};
+
+class Cloth {
+ public:
+  /// @throws InvalidArgument on an invalid, non-manifold or degenerate mesh, an invalid material,
+  /// or
+  ///   substeps < 1.
+  Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const ClothOptions& options = {});
+
+  /// Static or kinematic collision shape (index returned; update with set_collider).
+  int add_collider(const Shape& shape);
+  void set_collider(int index, const Shape& shape);
+  /// Pins particle i at its current position (inverse mass 0), or releases it.
+  void set_pinned(int i, bool pinned);
+  /// Moves a pinned particle (kinematic attachment).
+  void set_position(int i, const Eigen::Vector3d& x);
+
+  /// Advances the cloth by dt seconds.
+  /// @throws InvalidArgument if dt ≤ 0 or not finite.
+  StepReport step(double dt);
+
+  const std::vector<Eigen::Vector3d>& positions() const { return x_; }
+  const std::vector<Eigen::Vector3d>& velocities() const { return v_; }
+  const TriangleMesh& rest_mesh() const { return rest_; }
+  double mass(int i) const { return mass_[i]; }
+  double total_mass() const;
+  /// Largest relative edge elongation (L − L₀)/L₀.
+  double max_strain() const;
+  /// Kinetic + gravitational + stretch + bending energy (J), gravity potential relative to z = 0.
+  double energy() const;
+  /// The current mesh (rest topology, current positions).
+  TriangleMesh mesh() const;
+
+  /// Dihedral angle of hinge h and its gradient with respect to its four particles (tests).
+  struct Hinge {
+    int v[4];  ///< opposite 0, opposite 1, edge a, edge b
+    double rest = 0, compliance = 0;
+  };
+  const std::vector<Hinge>& hinges() const { return hinges_; }
+  static double dihedral(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
+                         const Eigen::Vector3d& x2, const Eigen::Vector3d& x3,
+                         Eigen::Vector3d grad[4]);
+
+ private:
+  struct Edge {
+    int a, b;
+    double rest, compliance;
+  };
+  void substep(double h, StepReport& report);
+  void project_contacts(bool friction, StepReport& report);
+
+  TriangleMesh rest_;
+  ClothMaterial mat_;
+  ClothOptions opt_;
+  std::vector<Eigen::Vector3d> x_, v_, prev_;
+  std::vector<double> mass_, w_, w_free_;
+  std::vector<Edge> edges_;
+  std::vector<Hinge> hinges_;
+  std::vector<Shape> colliders_;
+};
+
+}  // namespace hemline::sim

@@ -1,0 +1,175 @@
+#include "hemline/sim/cloth.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "test_util.hpp"
+
+namespace hemline::sim {
+namespace {
+
+// A flat w × h sheet in the xy-plane, spacing s, alternating diagonals.
+TriangleMesh sheet(double w, double h, double s,
+                   const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity()) {
+  TriangleMesh m;
+  const int nx = static_cast<int>(std::round(w / s)), ny = static_cast<int>(std::round(h / s));
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i)
+      m.vertices.push_back(pose * Vec3(i * s - w / 2, j * s - h / 2, 0));
+  auto id = [&](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      if ((i + j) % 2) {
+        m.triangles.emplace_back(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+        m.triangles.emplace_back(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+      } else {
+        m.triangles.emplace_back(id(i, j), id(i + 1, j), id(i, j + 1));
+        m.triangles.emplace_back(id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+      }
+    }
+  return m;
+}
+
+TEST(Cloth, DihedralGradientMatchesCentralDifferences) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0, 1);
+  for (int trial = 0; trial < 50; ++trial) {
+    Vec3 x[4];
+    for (auto& p : x) p = Vec3(g(rng), g(rng), g(rng));
+    Vec3 grad[4];
+    Cloth::dihedral(x[0], x[1], x[2], x[3], grad);
+    for (int v = 0; v < 4; ++v)
+      for (int k = 0; k < 3; ++k) {
+        const double eps = 1e-6;
+        Vec3 xp[4] = {x[0], x[1], x[2], x[3]}, xm[4] = {x[0], x[1], x[2], x[3]};
+        xp[v][k] += eps;
+        xm[v][k] -= eps;
+        const double fd = std::remainder(Cloth::dihedral(xp[0], xp[1], xp[2], xp[3], nullptr) -
+                                             Cloth::dihedral(xm[0], xm[1], xm[2], xm[3], nullptr),
+                                         2 * std::numbers::pi) /
+                          (2 * eps);
+        EXPECT_NEAR(grad[v][k], fd, 1e-5 * (1 + std::abs(fd))) << trial << " " << v << " " << k;
+      }
+  }
+}
+
+TEST(Cloth, HangingClothConvergesWithStrainUnderTheLimit) {
+  Eigen::Isometry3d upright = Eigen::Isometry3d::Identity();
+  upright.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitX()).toRotationMatrix();
+  const TriangleMesh m = sheet(0.3, 0.3, 0.02, upright);  // in the xz-plane
+  ClothMaterial mat = knit_material();
+  Cloth c(m, mat);
+  double top = -1e9;
+  for (const auto& v : m.vertices) top = std::max(top, v.z());
+  for (int i = 0; i < static_cast<int>(m.vertices.size()); ++i)
+    if (m.vertices[i].z() > top - 1e-9) c.set_pinned(i, true);
+  StepReport r;
+  for (int s = 0; s < 240 * 4; ++s) r = c.step(1.0 / 240);
+  double vmax = 0;
+  for (const auto& v : c.velocities()) vmax = std::max(vmax, v.norm());
+  EXPECT_TRUE(r.finite);
+  EXPECT_LT(vmax, 2e-3);
+  EXPECT_LE(c.max_strain(), mat.max_strain + 1e-9);
+  // Membrane estimate at the top: tension ρ g H per width over stiffness Y (corners concentrate).
+  const double strain = mat.density * 9.81 * 0.3 / mat.stretch_stiffness;
+  EXPECT_GT(c.max_strain(), 0.8 * strain);
+  EXPECT_LT(c.max_strain(), 3 * strain);
+}
+
+// A 6 × 6 cm patch resting on a plane tilted by `angle` about y; returns how far it moved in 1 s.
+double slide(double angle_deg, double mu) {
+  const double a = angle_deg * std::numbers::pi / 180;
+  Eigen::Isometry3d tilt = Eigen::Isometry3d::Identity();
+  tilt.linear() = Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix();
+  ClothMaterial mat = woven_material();
+  mat.friction_static = mu;
+  mat.friction_kinetic = mu;
+  mat.damping = 0;
+  const Vec3 n = tilt.linear() * Vec3::UnitZ();
+  tilt.translation() = n * mat.thickness;  // resting exactly at the contact margin
+  Cloth c(sheet(0.06, 0.06, 0.01, tilt), mat);
+  c.add_collider(PlaneShape{n, 0});
+  Vec3 start = Vec3::Zero();
+  for (const auto& p : c.positions()) start += p;
+  for (int s = 0; s < 240; ++s) c.step(1.0 / 240);
+  Vec3 end = Vec3::Zero();
+  for (const auto& p : c.positions()) end += p;
+  return (end - start).norm() / static_cast<double>(c.positions().size());
+}
+
+TEST(Cloth, InclineSticksBelowAtanMuAndSlidesAbove) {
+  const double mu = 0.5;  // atan 0.5 = 26.57°
+  EXPECT_LT(slide(20, mu), 1e-4);
+  EXPECT_LT(slide(26, mu), 1e-4);
+  EXPECT_GT(slide(27.5, mu), 0.01);
+  EXPECT_GT(slide(35, mu), 0.3);  // (sin − μ cos) g t² / 2 = 0.71 m without damping
+}
+
+TEST(Cloth, EnergyDoesNotGrowWhenDroppedOnASphere) {
+  Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
+  above.translation() = Vec3(0.01, 0.02, 0.15);
+  ClothOptions fine;
+  fine.substeps = 32;
+  Cloth c(sheet(0.3, 0.3, 0.02, above), knit_material(), fine);
+  c.add_collider(SphereShape{Vec3::Zero(), 0.1});
+  c.add_collider(PlaneShape{Vec3::UnitZ(), -0.1});
+  // Energy never rises above its running minimum (beyond 1e-6 of E(0)). With 32 substeps per
+  // 1/240 s step; at 8 substeps the stretch energy ½ C²/α of constraints that one XPBD iteration
+  // has not resolved yet shows as a transient of a few % at impact (docs/sim.md).
+  const double E0 = c.energy();
+  double lowest = E0;
+  int contacts = 0;
+  for (int s = 0; s < 240 * 2; ++s) {
+    const auto r = c.step(1.0 / 240);
+    contacts += r.contacts;
+    EXPECT_LE(c.energy(), lowest + 1e-6 * E0) << "step " << s;
+    lowest = std::min(lowest, c.energy());
+  }
+  EXPECT_LT(c.energy(), 0.5 * E0);  // the fall's energy is dissipated
+  EXPECT_GT(contacts, 0);
+  for (const auto& p : c.positions()) {
+    EXPECT_GT(p.norm(), 0.1);       // nothing inside the sphere
+    EXPECT_GT(p.z(), -0.1 + 1e-3);  // nor below the table
+  }
+}
+
+TEST(Cloth, SameInputsGiveBitIdenticalStates) {
+  auto run = [] {
+    Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
+    above.translation() = Vec3(0, 0, 0.12);
+    Cloth c(sheet(0.2, 0.2, 0.02, above), knit_material());
+    c.add_collider(EllipsoidShape{});
+    for (int s = 0; s < 120; ++s) c.step(1.0 / 240);
+    return c.positions();
+  };
+  EXPECT_EQ(run(), run());
+}
+
+TEST(Cloth, BadInputIsNamed) {
+  const TriangleMesh m = sheet(0.1, 0.1, 0.05);
+  ClothMaterial mat;
+  mat.stretch_stiffness = -1;
+  EXPECT_INVALID(Cloth(m, mat), "compliance");
+  mat = {};
+  mat.density = std::nan("");
+  EXPECT_INVALID(Cloth(m, mat), "density");
+  mat = {};
+  mat.friction_kinetic = 0.9;
+  EXPECT_INVALID(Cloth(m, mat), "mu_k <= mu_s");
+  ClothOptions o;
+  o.substeps = 0;
+  EXPECT_INVALID(Cloth(m, {}, o), "substeps");
+  TriangleMesh bad = m;
+  bad.triangles.push_back(bad.triangles.front());
+  bad.triangles.push_back(bad.triangles.front());
+  EXPECT_INVALID(Cloth(bad, {}), "non-manifold");
+  Cloth c(m, {});
+  EXPECT_INVALID(c.step(0), "dt");
+  EXPECT_INVALID(c.set_position(0, Vec3::Zero()), "not pinned");
+}
+
+}  // namespace
+}  // namespace hemline::sim
