@@ -30,6 +30,7 @@ struct DropOptions {
   double spacing = 0.02;
   int substeps = 8;
   std::string material = "auto";
+  bool self_collision = true;
 };
 
 // Top view (x right, y up) of the mesh, 2 px per mm… scaled to fit 640 px; colour by height.
@@ -96,6 +97,7 @@ void run_drop(const DropOptions& o) {
   for (auto& v : start.vertices) v = pose * (v - Eigen::Vector3d(centre.x(), centre.y(), 0));
   sim::ClothOptions co;
   co.substeps = o.substeps;
+  co.self_collision_distance = o.self_collision ? sim::self_collision_distance_for(g.mesh) : 0.0;
   sim::Cloth cloth(start, mat, co);
   cloth.add_collider(sim::PlaneShape{Eigen::Vector3d::UnitZ(), 0.0});
   const int steps = static_cast<int>(std::lround(o.seconds * 240));
@@ -147,6 +149,7 @@ void add_sim(CLI::App& app) {
   drop->add_option("--spacing", o->spacing, "Particle spacing in m (default 0.02)");
   drop->add_option("--substeps", o->substeps, "XPBD substeps per 1/240 s step (default 8)");
   drop->add_option("--material", o->material, "auto (default), knit, woven");
+  drop->add_flag("!--no-self-collision", o->self_collision, "Switch self-collision off");
   drop->callback([o] { run_drop(*o); });
 }
 

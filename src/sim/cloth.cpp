@@ -47,6 +47,18 @@ void validate(const ClothMaterial& m) {
           "ClothMaterial: thickness = ", m.thickness, " must be >= 0");
 }
 
+double self_collision_distance_for(const TriangleMesh& mesh) {
+  mesh.validate("self_collision_distance_for");
+  double r = 0;
+  for (const auto& t : mesh.triangles) {
+    const Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    const double area2 = (b - a).cross(c - a).norm();  // twice the area
+    if (area2 == 0) continue;
+    r = std::max(r, (b - a).norm() * (c - b).norm() * (a - c).norm() / (2 * area2));
+  }
+  return 1.05 * r;
+}
+
 double Cloth::dihedral(const Vector3d& x0, const Vector3d& x1, const Vector3d& x2,
                        const Vector3d& x3, Vector3d grad[4]) {
   // Bridson, Marino & Fedkiw 2003: opposite vertices x0, x1; shared edge x2 → x3.
@@ -74,6 +86,9 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
   validate(material);
   require(options.substeps >= 1, "Cloth: substeps = ", options.substeps, " must be >= 1");
   require(options.gravity.allFinite(), "Cloth: gravity is not finite");
+  require(std::isfinite(options.self_collision_distance) && options.self_collision_distance >= 0,
+          "Cloth: self_collision_distance = ", options.self_collision_distance,
+          " must be finite and >= 0");
   const auto edges = mesh_edges(mesh);  // validates, rejects non-manifold / degenerate meshes
   const std::size_t n = mesh.vertices.size();
   x_ = mesh.vertices;
@@ -88,6 +103,7 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
   w_.resize(n);
   for (std::size_t i = 0; i < n; ++i) w_[i] = mass_[i] > 0 ? 1 / mass_[i] : 0.0;
   w_free_ = w_;
+  grasped_by_.assign(n, -1);
   const bool rigid_stretch = std::isinf(material.stretch_stiffness);
   const bool rigid_bend = std::isinf(material.bend_stiffness);
   for (const auto& e : edges) {
@@ -224,6 +240,18 @@ void Cloth::substep(double h, StepReport& report) {
     x_[e.a] += w_[e.a] * dl * d / len;
     x_[e.b] -= w_[e.b] * dl * d / len;
   }
+  // Grasps: attached particles go to their place in the pinch frame; the displacement this needs
+  // measures the holding force.
+  for (auto& g : grasps_) {
+    if (!g.status.active) continue;
+    for (std::size_t k = 0; k < g.particles.size(); ++k) {
+      const int i = g.particles[k];
+      const Vector3d target = g.pinch * g.local[k];
+      g.impulse += mass_[i] * (target - x_[i]) / h;
+      x_[i] = target;
+    }
+  }
+  if (opt_.self_collision_distance > 0) self_collide();
   project_contacts(false, report);
   const double keep = std::max(0.0, 1 - mat_.damping * h);
   for (std::size_t i = 0; i < n; ++i) {
@@ -237,7 +265,18 @@ StepReport Cloth::step(double dt) {
   const auto x0 = x_, v0 = v_;
   StepReport r;
   const double h = dt / opt_.substeps;
+  for (auto& g : grasps_) g.impulse.setZero();
   for (int s = 0; s < opt_.substeps; ++s) substep(h, r);
+  // Holding force of each grasp: the impulse it delivered over the step, per second.
+  for (std::size_t id = 0; id < grasps_.size(); ++id) {
+    Grasp& g = grasps_[id];
+    if (!g.status.active) continue;
+    g.status.force = g.impulse.norm() / dt;
+    if (g.status.force > g.max_force) {
+      g.status.slipped = true;
+      release(static_cast<int>(id));
+    }
+  }
   for (std::size_t i = 0; i < x_.size() && r.finite; ++i)
     r.finite = x_[i].allFinite() && v_[i].allFinite();
   if (!r.finite) {
@@ -246,6 +285,102 @@ StepReport Cloth::step(double dt) {
   }
   r.max_strain = max_strain();
   return r;
+}
+
+int Cloth::grasp(const Eigen::Isometry3d& pinch, double reach, double max_force) {
+  require(std::isfinite(reach) && reach > 0, "Cloth::grasp: reach = ", reach, " must be > 0");
+  require(std::isfinite(max_force) && max_force > 0, "Cloth::grasp: max_force = ", max_force,
+          " must be > 0");
+  require(pinch.matrix().allFinite(), "Cloth::grasp: the pinch pose is not finite");
+  Grasp g;
+  g.pinch = pinch;
+  g.max_force = max_force;
+  const Eigen::Vector3d p = pinch.translation();
+  for (std::size_t i = 0; i < x_.size(); ++i) {
+    if (w_[i] == 0 || grasped_by_[i] >= 0 || (x_[i] - p).norm() > reach) continue;
+    g.particles.push_back(static_cast<int>(i));
+    g.local.push_back(pinch.inverse() * x_[i]);
+  }
+  if (g.particles.empty()) return -1;
+  const int id = static_cast<int>(grasps_.size());
+  for (const int i : g.particles) grasped_by_[i] = id;
+  g.status.active = true;
+  g.status.particles = static_cast<int>(g.particles.size());
+  grasps_.push_back(std::move(g));
+  return id;
+}
+
+void Cloth::check_grasp(int id) const {
+  require(id >= 0 && id < static_cast<int>(grasps_.size()), "Cloth: grasp id ", id, " outside [0, ",
+          grasps_.size(), ")");
+}
+
+void Cloth::move_grasp(int id, const Eigen::Isometry3d& pinch) {
+  check_grasp(id);
+  require(pinch.matrix().allFinite(), "Cloth::move_grasp: the pinch pose is not finite");
+  grasps_[id].pinch = pinch;
+}
+
+void Cloth::release(int id) {
+  check_grasp(id);
+  Grasp& g = grasps_[id];
+  for (const int i : g.particles) grasped_by_[i] = -1;
+  g.status.active = false;
+  g.status.particles = 0;
+}
+
+GraspStatus Cloth::grasp_status(int id) const {
+  check_grasp(id);
+  return grasps_[id].status;
+}
+
+void Cloth::self_collide() {
+  const double d = opt_.self_collision_distance, d2 = d * d;
+  const int n = static_cast<int>(x_.size());
+  const int table = 2 * n + 1;
+  auto cell_hash = [&](int cx, int cy, int cz) {
+    const auto h = (static_cast<std::int64_t>(cx) * 92837111) ^
+                   (static_cast<std::int64_t>(cy) * 689287499) ^
+                   (static_cast<std::int64_t>(cz) * 283923481);
+    return static_cast<int>(std::abs(h) % table);
+  };
+  auto cell_coord = [&](double v) { return static_cast<int>(std::floor(v / d)); };
+  // Counting sort of the particles by cell hash.
+  cell_start_.assign(table + 1, 0);
+  cell_of_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    cell_of_[i] = cell_hash(cell_coord(x_[i].x()), cell_coord(x_[i].y()), cell_coord(x_[i].z()));
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (int c = 0; c < table; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_entries_.resize(n);
+  {
+    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (int i = 0; i < n; ++i) cell_entries_[fill[cell_of_[i]]++] = i;
+  }
+  for (int i = 0; i < n; ++i) {
+    const int cx = cell_coord(x_[i].x()), cy = cell_coord(x_[i].y()), cz = cell_coord(x_[i].z());
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int c = cell_hash(cx + dx, cy + dy, cz + dz);
+          for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+            const int j = cell_entries_[k];
+            if (j <= i) continue;
+            const Vector3d delta = x_[i] - x_[j];
+            const double dist2 = delta.squaredNorm();
+            if (dist2 >= d2 || dist2 == 0) continue;
+            // Pairs that are this close in the rest shape are neighbours, not a collision.
+            if ((rest_.vertices[i] - rest_.vertices[j]).squaredNorm() < 1.0201 * d2) continue;
+            const double wsum = w_[i] + w_[j];
+            if (wsum == 0) continue;
+            const double dist = std::sqrt(dist2);
+            const Vector3d corr = (d - dist) / (dist * wsum) * delta;
+            x_[i] += w_[i] * corr;
+            x_[j] -= w_[j] * corr;
+          }
+        }
+  }
 }
 
 double Cloth::total_mass() const {

@@ -148,6 +148,91 @@ TEST(Cloth, SameInputsGiveBitIdenticalStates) {
   EXPECT_EQ(run(), run());
 }
 
+// Two mesh components: one sheet on the table, one dropped onto it.
+TEST(Cloth, SelfCollisionKeepsTwoLayersApart) {
+  const double d = self_collision_distance_for(sheet(0.2, 0.2, 0.02));
+  // Right isosceles triangles with 2 cm legs: circumradius = half the hypotenuse.
+  EXPECT_NEAR(d, 1.05 * 0.02 * std::sqrt(2.0) / 2, 1e-12);
+  for (const bool on : {false, true}) {
+    Eigen::Isometry3d low = Eigen::Isometry3d::Identity(), high = low;
+    low.translation() = Vec3(0, 0, 0.004);
+    high.translation() = Vec3(0.03, 0.0, 0.06);
+    TriangleMesh m = sheet(0.2, 0.2, 0.02, low);
+    const TriangleMesh top = sheet(0.16, 0.16, 0.02, high);
+    const int offset = static_cast<int>(m.vertices.size());
+    for (const auto& v : top.vertices) m.vertices.push_back(v);
+    for (const auto& t : top.triangles)
+      m.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+    ClothOptions o;
+    o.self_collision_distance = on ? d : 0;
+    Cloth c(m, knit_material(), o);
+    c.add_collider(PlaneShape{Vec3::UnitZ(), 0});
+    for (int s = 0; s < 240; ++s) c.step(1.0 / 240);
+    // Every top particle over the bottom sheet stays above the bottom layer there (it may nestle
+    // into a triangle of it, so the vertical gap can be below d).
+    double lowest_gap = 1e9;
+    for (int i = offset; i < static_cast<int>(m.vertices.size()); ++i) {
+      const Vec3& p = c.positions()[i];
+      if (std::abs(p.x()) > 0.09 || std::abs(p.y()) > 0.09) continue;
+      double below = -1e9;
+      for (int j = 0; j < offset; ++j) {
+        const Vec3& q = c.positions()[j];
+        if (std::hypot(q.x() - p.x(), q.y() - p.y()) < 0.015) below = std::max(below, q.z());
+      }
+      lowest_gap = std::min(lowest_gap, p.z() - below);
+    }
+    if (on) {
+      EXPECT_GT(lowest_gap, 0.25 * d);
+    } else {
+      EXPECT_LT(lowest_gap, 0.1 * d);  // without it the top sheet falls through to the table
+    }
+  }
+}
+
+TEST(Cloth, GraspHoldsBelowItsMaximumForceAndSlipsAbove) {
+  Eigen::Isometry3d upright = Eigen::Isometry3d::Identity();
+  upright.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitX()).toRotationMatrix();
+  upright.translation() = Vec3(0, 0, 0.5);
+  const TriangleMesh m = sheet(0.2, 0.2, 0.02, upright);
+  const double weight = [&] {
+    Cloth c(m, knit_material());
+    return c.total_mass() * 9.81;
+  }();
+  for (const double factor : {3.0, 0.5}) {
+    Cloth c(m, knit_material());
+    Eigen::Isometry3d pinch = Eigen::Isometry3d::Identity();
+    pinch.translation() = Vec3(0, 0, 0.6);  // top edge centre
+    const int id = c.grasp(pinch, 0.045, factor * weight);
+    ASSERT_GE(id, 0);
+    EXPECT_GT(c.grasp_status(id).particles, 3);
+    for (int s = 0; s < 240; ++s) {
+      pinch.translation().x() = 0.1 * s / 240.0;  // carried sideways by 10 cm
+      c.move_grasp(id, pinch);
+      c.step(1.0 / 240);
+    }
+    const GraspStatus st = c.grasp_status(id);
+    Vec3 centre = Vec3::Zero();
+    for (const auto& p : c.positions()) centre += p;
+    centre /= static_cast<double>(c.positions().size());
+    if (factor > 1) {
+      EXPECT_TRUE(st.active);
+      EXPECT_FALSE(st.slipped);
+      EXPECT_NEAR(st.force, weight, 0.25 * weight);  // at rest it holds the weight
+      EXPECT_GT(centre.z(), 0.4);
+    } else {
+      EXPECT_FALSE(st.active);
+      EXPECT_TRUE(st.slipped);
+      EXPECT_LT(centre.z(), 0.0);  // it fell
+    }
+  }
+  Cloth c(m, knit_material());
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() = Vec3(1, 1, 1);
+  EXPECT_EQ(c.grasp(far, 0.02, 1.0), -1);  // nothing in reach: a result, not an error
+  EXPECT_INVALID(c.grasp(far, 0, 1.0), "reach");
+  EXPECT_INVALID(c.grasp_status(7), "grasp id 7");
+}
+
 TEST(Cloth, BadInputIsNamed) {
   const TriangleMesh m = sheet(0.1, 0.1, 0.05);
   ClothMaterial mat;

@@ -37,6 +37,24 @@ void validate(const ClothMaterial& m);
 struct ClothOptions {
   Eigen::Vector3d gravity{0, 0, -9.81};
   int substeps = 8;
+  /// Self-collision: the minimum distance (m) kept between particles that are further apart than
+  /// this in the rest shape (spatial hash, every substep); 0 = off. A particle cannot pass through
+  /// a layer only if this exceeds the circumradius of the layer's triangles — see
+  /// self_collision_distance_for().
+  double self_collision_distance = 0;
+};
+
+/// The smallest self-collision distance that keeps particles from slipping through the triangles
+/// of `mesh`: 1.05 × the largest triangle circumradius.
+double self_collision_distance_for(const TriangleMesh& mesh);
+
+/// A grasp: particles within `reach` of the pinch point follow the pinch frame rigidly; the grasp
+/// lets go ("slips") in a step where the force holding them exceeds `max_force` (grip × friction).
+struct GraspStatus {
+  bool active = false;   ///< holding particles now
+  bool slipped = false;  ///< let go because the force exceeded max_force
+  int particles = 0;     ///< attached particles
+  double force = 0;      ///< holding force in the last step (N)
 };
 
 /// What a step did, and whether the state is still finite.
@@ -65,6 +83,17 @@ class Cloth {
   /// @throws InvalidArgument if dt ≤ 0 or not finite.
   StepReport step(double dt);
 
+  /// Closes a grasp at `pinch` (world frame): attaches every free particle within `reach` (m).
+  /// Returns the grasp id, or −1 if no particle is within reach (nothing is attached; a result,
+  /// not an error).
+  /// @throws InvalidArgument if reach ≤ 0 or max_force ≤ 0 or either is not finite.
+  int grasp(const Eigen::Isometry3d& pinch, double reach, double max_force);
+  /// Moves a grasp's pinch frame (the attached particles follow in the next step).
+  void move_grasp(int id, const Eigen::Isometry3d& pinch);
+  /// Opens a grasp: its particles are released.
+  void release(int id);
+  GraspStatus grasp_status(int id) const;
+
   const std::vector<Eigen::Vector3d>& positions() const { return x_; }
   const std::vector<Eigen::Vector3d>& velocities() const { return v_; }
   const TriangleMesh& rest_mesh() const { return rest_; }
@@ -92,7 +121,17 @@ class Cloth {
     int a, b;
     double rest, compliance;
   };
+  struct Grasp {
+    Eigen::Isometry3d pinch;
+    std::vector<int> particles;
+    std::vector<Eigen::Vector3d> local;  ///< particle positions in the pinch frame
+    double max_force = 0;
+    GraspStatus status;
+    Eigen::Vector3d impulse = Eigen::Vector3d::Zero();  ///< Σ m Δx / h over this step's substeps
+  };
   void substep(double h, StepReport& report);
+  void self_collide();
+  void check_grasp(int id) const;
   void project_contacts(bool friction, StepReport& report);
 
   TriangleMesh rest_;
@@ -103,6 +142,10 @@ class Cloth {
   std::vector<Edge> edges_;
   std::vector<Hinge> hinges_;
   std::vector<Shape> colliders_;
+  std::vector<Grasp> grasps_;
+  std::vector<int> grasped_by_;  ///< grasp id per particle, −1 if free
+  // Self-collision spatial hash (reused).
+  std::vector<int> cell_start_, cell_entries_, cell_of_;
 };
 
 }  // namespace hemline::sim
