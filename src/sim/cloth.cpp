@@ -222,7 +222,9 @@ void Cloth::substep(double h, StepReport& report) {
   Vector3d grad[4];
   for (const auto& hg : hinges_) {
     const double theta = dihedral(x_[hg.v[0]], x_[hg.v[1]], x_[hg.v[2]], x_[hg.v[3]], grad);
-    const double C = std::remainder(theta - hg.rest, 2 * std::numbers::pi);
+    double C = theta - hg.rest;  // both in (−π, π]: wrap once
+    if (C > std::numbers::pi) C -= 2 * std::numbers::pi;
+    if (C < -std::numbers::pi) C += 2 * std::numbers::pi;
     double den = hg.compliance / h2;
     for (int k = 0; k < 4; ++k) den += w_[hg.v[k]] * grad[k].squaredNorm();
     if (den <= 0) continue;
@@ -251,7 +253,10 @@ void Cloth::substep(double h, StepReport& report) {
       x_[i] = target;
     }
   }
-  if (opt_.self_collision_distance > 0) self_collide();
+  // Self-collision every other substep (and in the last): within 2 substeps of 1/1920 s cloth
+  // moves far less than the collision distance.
+  if (opt_.self_collision_distance > 0 && (substep_index_ % 2 == 1 || last_substep_))
+    self_collide();
   project_contacts(false, report);
   const double keep = std::max(0.0, 1 - mat_.damping * h);
   for (std::size_t i = 0; i < n; ++i) {
@@ -266,7 +271,11 @@ StepReport Cloth::step(double dt) {
   StepReport r;
   const double h = dt / opt_.substeps;
   for (auto& g : grasps_) g.impulse.setZero();
-  for (int s = 0; s < opt_.substeps; ++s) substep(h, r);
+  for (int s = 0; s < opt_.substeps; ++s) {
+    substep_index_ = s;
+    last_substep_ = s + 1 == opt_.substeps;
+    substep(h, r);
+  }
   // Holding force of each grasp: the impulse it delivered over the step, per second.
   for (std::size_t id = 0; id < grasps_.size(); ++id) {
     Grasp& g = grasps_[id];
@@ -337,12 +346,14 @@ GraspStatus Cloth::grasp_status(int id) const {
 void Cloth::self_collide() {
   const double d = opt_.self_collision_distance, d2 = d * d;
   const int n = static_cast<int>(x_.size());
-  const int table = 2 * n + 1;
+  int table = 1;
+  while (table < 2 * n) table <<= 1;  // power of two: the hash is masked, not divided
+  const auto mask = static_cast<std::uint64_t>(table - 1);
   auto cell_hash = [&](int cx, int cy, int cz) {
-    const auto h = (static_cast<std::int64_t>(cx) * 92837111) ^
-                   (static_cast<std::int64_t>(cy) * 689287499) ^
-                   (static_cast<std::int64_t>(cz) * 283923481);
-    return static_cast<int>(std::abs(h) % table);
+    const auto h = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) * 92837111ULL) ^
+                   (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cy)) * 689287499ULL) ^
+                   (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cz)) * 283923481ULL);
+    return static_cast<int>((h ^ (h >> 29)) & mask);
   };
   auto cell_coord = [&](double v) { return static_cast<int>(std::floor(v / d)); };
   // Counting sort of the particles by cell hash.
@@ -354,10 +365,8 @@ void Cloth::self_collide() {
   }
   for (int c = 0; c < table; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_entries_.resize(n);
-  {
-    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i) cell_entries_[fill[cell_of_[i]]++] = i;
-  }
+  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (int i = 0; i < n; ++i) cell_entries_[cell_fill_[cell_of_[i]]++] = i;
   for (int i = 0; i < n; ++i) {
     const int cx = cell_coord(x_[i].x()), cy = cell_coord(x_[i].y()), cz = cell_coord(x_[i].z());
     for (int dx = -1; dx <= 1; ++dx)

@@ -38,9 +38,9 @@ struct ClothOptions {
   Eigen::Vector3d gravity{0, 0, -9.81};
   int substeps = 8;
   /// Self-collision: the minimum distance (m) kept between particles that are further apart than
-  /// this in the rest shape (spatial hash, every substep); 0 = off. A particle cannot pass through
-  /// a layer only if this exceeds the circumradius of the layer's triangles — see
-  /// self_collision_distance_for().
+  /// this in the rest shape (spatial hash, every other substep and the last); 0 = off. A particle
+  /// cannot pass through a layer only if this exceeds the circumradius of the layer's triangles —
+  /// see self_collision_distance_for().
   double self_collision_distance = 0;
 };
 
@@ -145,7 +145,9 @@ class Cloth {
   std::vector<Grasp> grasps_;
   std::vector<int> grasped_by_;  ///< grasp id per particle, −1 if free
   // Self-collision spatial hash (reused).
-  std::vector<int> cell_start_, cell_entries_, cell_of_;
+  std::vector<int> cell_start_, cell_entries_, cell_of_, cell_fill_;
+  int substep_index_ = 0;
+  bool last_substep_ = true;
 };
 
 }  // namespace hemline::sim
