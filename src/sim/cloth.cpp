@@ -86,6 +86,8 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
   validate(material);
   require(options.substeps >= 1, "Cloth: substeps = ", options.substeps, " must be >= 1");
   require(options.gravity.allFinite(), "Cloth: gravity is not finite");
+  require(options.self_collision_interval >= 1, "Cloth: self_collision_interval = ",
+          options.self_collision_interval, " must be >= 1");
   require(std::isfinite(options.self_collision_distance) && options.self_collision_distance >= 0,
           "Cloth: self_collision_distance = ", options.self_collision_distance,
           " must be finite and >= 0");
@@ -133,9 +135,27 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
     h.v[2] = ea;
     h.v[3] = eb;
     h.rest = dihedral(x_[h.v[0]], x_[h.v[1]], x_[h.v[2]], x_[h.v[3]], nullptr);
-    const double kb =
-        material.bend_stiffness * 3 * L * L / (tri_area[e.triangles[0]] + tri_area[e.triangles[1]]);
-    h.compliance = rigid_bend ? 0.0 : 1 / kb;
+    const double area2 = tri_area[e.triangles[0]] + tri_area[e.triangles[1]];
+    h.flat = std::abs(h.rest) < std::numbers::pi / 2;
+    if (h.flat) {
+      // Bergou et al.: edge x0 = a, x1 = b, opposite x2 = v0, x3 = v1; c0j = cot(e0, ej).
+      const Vector3d &a = x_[h.v[2]], &b = x_[h.v[3]], &o0 = x_[h.v[0]], &o1 = x_[h.v[1]];
+      auto cot = [](const Vector3d& u, const Vector3d& w) {
+        return u.dot(w) / std::max(u.cross(w).norm(), 1e-300);
+      };
+      const Vector3d e0 = b - a;
+      const double c01 = cot(e0, o0 - a), c02 = cot(e0, o1 - a), c03 = cot(-e0, o0 - b),
+                   c04 = cot(-e0, o1 - b);
+      h.K[0] = -c01 - c03;
+      h.K[1] = -c02 - c04;
+      h.K[2] = c03 + c04;
+      h.K[3] = c01 + c02;
+      // E = ½ B (3 / (A₁ + A₂)) |Σ K_i x_i|²  →  compliance (A₁ + A₂) / (3 B).
+      h.compliance = rigid_bend ? 0.0 : area2 / (3 * material.bend_stiffness);
+    } else {
+      const double kb = material.bend_stiffness * 3 * L * L / area2;
+      h.compliance = rigid_bend ? 0.0 : 1 / kb;
+    }
     hinges_.push_back(h);
   }
 }
@@ -221,6 +241,16 @@ void Cloth::substep(double h, StepReport& report) {
   }
   Vector3d grad[4];
   for (const auto& hg : hinges_) {
+    if (hg.flat) {
+      const Vector3d C = hg.K[0] * x_[hg.v[0]] + hg.K[1] * x_[hg.v[1]] + hg.K[2] * x_[hg.v[2]] +
+                         hg.K[3] * x_[hg.v[3]];
+      double den = hg.compliance / h2;
+      for (int k = 0; k < 4; ++k) den += w_[hg.v[k]] * hg.K[k] * hg.K[k];
+      if (den <= 0) continue;
+      const Vector3d dl = -C / den;
+      for (int k = 0; k < 4; ++k) x_[hg.v[k]] += (w_[hg.v[k]] * hg.K[k]) * dl;
+      continue;
+    }
     const double theta = dihedral(x_[hg.v[0]], x_[hg.v[1]], x_[hg.v[2]], x_[hg.v[3]], grad);
     double C = theta - hg.rest;  // both in (−π, π]: wrap once
     if (C > std::numbers::pi) C -= 2 * std::numbers::pi;
@@ -253,9 +283,9 @@ void Cloth::substep(double h, StepReport& report) {
       x_[i] = target;
     }
   }
-  // Self-collision every other substep (and in the last): within 2 substeps of 1/1920 s cloth
-  // moves far less than the collision distance.
-  if (opt_.self_collision_distance > 0 && (substep_index_ % 2 == 1 || last_substep_))
+  // Self-collision every `self_collision_interval` substeps and in the last one.
+  if (opt_.self_collision_distance > 0 &&
+      ((substep_index_ + 1) % opt_.self_collision_interval == 0 || last_substep_))
     self_collide();
   project_contacts(false, report);
   const double keep = std::max(0.0, 1 - mat_.damping * h);
@@ -347,15 +377,21 @@ void Cloth::self_collide() {
   const double d = opt_.self_collision_distance, d2 = d * d;
   const int n = static_cast<int>(x_.size());
   int table = 1;
-  while (table < 2 * n) table <<= 1;  // power of two: the hash is masked, not divided
-  const auto mask = static_cast<std::uint64_t>(table - 1);
+  while (table < 2 * n) table <<= 1;  // power of two: the hash takes high bits, no division
+  int bits = 0;
+  while ((1 << bits) < table) ++bits;
   auto cell_hash = [&](int cx, int cy, int cz) {
-    const auto h = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) * 92837111ULL) ^
-                   (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cy)) * 689287499ULL) ^
-                   (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cz)) * 283923481ULL);
-    return static_cast<int>((h ^ (h >> 29)) & mask);
+    // Pack the three cell coordinates (21 bits each) and take the high bits of a Fibonacci hash.
+    const std::uint64_t key = (static_cast<std::uint64_t>(cx & 0x1fffff) << 42) |
+                              (static_cast<std::uint64_t>(cy & 0x1fffff) << 21) |
+                              static_cast<std::uint64_t>(cz & 0x1fffff);
+    return static_cast<int>((key * 0x9E3779B97F4A7C15ULL) >> (64 - bits));
   };
-  auto cell_coord = [&](double v) { return static_cast<int>(std::floor(v / d)); };
+  // Cells of size 2d: every particle within d of x lies in one of the 8 cells that the box
+  // [x − d, x + d] overlaps (per axis: x's cell and the neighbour on the side of x's half).
+  const double cell = 2 * d;
+  auto cell_coord = [&](double v) { return static_cast<int>(std::floor(v / cell)); };
+  auto side = [&](double v, int c) { return v / cell - c < 0.5 ? -1 : 1; };
   // Counting sort of the particles by cell hash.
   cell_start_.assign(table + 1, 0);
   cell_of_.resize(n);
@@ -369,10 +405,11 @@ void Cloth::self_collide() {
   for (int i = 0; i < n; ++i) cell_entries_[cell_fill_[cell_of_[i]]++] = i;
   for (int i = 0; i < n; ++i) {
     const int cx = cell_coord(x_[i].x()), cy = cell_coord(x_[i].y()), cz = cell_coord(x_[i].z());
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int c = cell_hash(cx + dx, cy + dy, cz + dz);
+    const int sx = side(x_[i].x(), cx), sy = side(x_[i].y(), cy), sz = side(x_[i].z(), cz);
+    for (int dx = 0; dx <= 1; ++dx)
+      for (int dy = 0; dy <= 1; ++dy)
+        for (int dz = 0; dz <= 1; ++dz) {
+          const int c = cell_hash(cx + dx * sx, cy + dy * sy, cz + dz * sz);
           for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
             const int j = cell_entries_[k];
             if (j <= i) continue;
@@ -415,6 +452,12 @@ double Cloth::energy() const {
   }
   for (const auto& hg : hinges_) {
     if (hg.compliance == 0) continue;
+    if (hg.flat) {
+      const Vector3d C = hg.K[0] * x_[hg.v[0]] + hg.K[1] * x_[hg.v[1]] + hg.K[2] * x_[hg.v[2]] +
+                         hg.K[3] * x_[hg.v[3]];
+      E += 0.5 * C.squaredNorm() / hg.compliance;
+      continue;
+    }
     const double C = std::remainder(
         dihedral(x_[hg.v[0]], x_[hg.v[1]], x_[hg.v[2]], x_[hg.v[3]], nullptr) - hg.rest,
         2 * std::numbers::pi);

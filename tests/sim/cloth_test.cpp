@@ -56,6 +56,37 @@ TEST(Cloth, DihedralGradientMatchesCentralDifferences) {
   }
 }
 
+TEST(Cloth, IsometricBendingAgreesWithTheDihedralEnergyForSmallBends) {
+  // One hinge of two triangles, flat at rest; fold it by a small angle about the shared edge.
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {0.02, 0, 0}, {0.012, 0.017, 0}, {0.009, -0.015, 0}};
+  m.triangles = {{0, 1, 2}, {1, 0, 3}};
+  ClothMaterial mat = knit_material();
+  Cloth c(m, mat);
+  ASSERT_EQ(c.hinges().size(), 1u);
+  const auto& h = c.hinges()[0];
+  ASSERT_TRUE(h.flat);
+  double sum = 0, rest = 0;
+  for (int k = 0; k < 4; ++k) {
+    sum += h.K[k];
+    rest += (h.K[k] * m.vertices[h.v[k]]).norm();
+  }
+  EXPECT_NEAR(sum, 0, 1e-12);  // translation invariant
+  const Vec3 flat_c = h.K[0] * m.vertices[h.v[0]] + h.K[1] * m.vertices[h.v[1]] +
+                      h.K[2] * m.vertices[h.v[2]] + h.K[3] * m.vertices[h.v[3]];
+  EXPECT_LT(flat_c.norm(), 1e-14);  // zero on the flat rest shape
+  // Fold vertex 3 by 0.05 rad about the x axis (the shared edge).
+  const double a = 0.05;
+  const Vec3 x3(0.009, -0.015 * std::cos(a), -0.015 * std::sin(a));
+  const Vec3 folded = h.K[0] * m.vertices[h.v[0]] + h.K[1] * m.vertices[h.v[1]] +
+                      h.K[2] * m.vertices[h.v[2]] + h.K[3] * m.vertices[h.v[3]] +
+                      h.K[h.v[0] == 3 ? 0 : 1] * (x3 - m.vertices[3]);
+  const double e_iso = 0.5 * folded.squaredNorm() / h.compliance;
+  const double A = 0.5 * 0.02 * 0.017 + 0.5 * 0.02 * 0.015;
+  const double e_dihedral = 0.5 * mat.bend_stiffness * 3 * 0.02 * 0.02 / A * a * a;
+  EXPECT_NEAR(e_iso / e_dihedral, 1.0, 0.05);
+}
+
 TEST(Cloth, HangingClothConvergesWithStrainUnderTheLimit) {
   Eigen::Isometry3d upright = Eigen::Isometry3d::Identity();
   upright.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitX()).toRotationMatrix();

@@ -38,10 +38,14 @@ struct ClothOptions {
   Eigen::Vector3d gravity{0, 0, -9.81};
   int substeps = 8;
   /// Self-collision: the minimum distance (m) kept between particles that are further apart than
-  /// this in the rest shape (spatial hash, every other substep and the last); 0 = off. A particle
+  /// this in the rest shape (spatial hash, every `self_collision_interval` substeps and in the
+  /// last); 0 = off. A particle
   /// cannot pass through a layer only if this exceeds the circumradius of the layer's triangles —
   /// see self_collision_distance_for().
   double self_collision_distance = 0;
+  /// Substeps between self-collision passes: at 8 substeps of 1/1920 s, 4 substeps of cloth motion
+  /// (≈ 2 mm at 1 m/s) are far below the collision distance.
+  int self_collision_interval = 4;
 };
 
 /// The smallest self-collision distance that keeps particles from slipping through the triangles
@@ -107,9 +111,15 @@ class Cloth {
   TriangleMesh mesh() const;
 
   /// Dihedral angle of hinge h and its gradient with respect to its four particles (tests).
+  /// A bending hinge. `flat` hinges (rest dihedral below π/2: fabric is flat at rest) use the
+  /// quadratic isometric bending model of Bergou et al. 2006 — the vector constraint Σ K_i x_i = 0
+  /// with cotangent weights, linear in the positions and ~5× cheaper than a dihedral angle; hinges
+  /// folded at rest (seams, |θ₀| ≥ π/2) keep the dihedral-angle constraint with their rest angle.
   struct Hinge {
     int v[4];  ///< opposite 0, opposite 1, edge a, edge b
     double rest = 0, compliance = 0;
+    bool flat = false;
+    double K[4] = {0, 0, 0, 0};  ///< isometric weights (flat hinges), in the order of v
   };
   const std::vector<Hinge>& hinges() const { return hinges_; }
   static double dihedral(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
