@@ -4,6 +4,9 @@
 #include <cmath>
 
 #include "hemline/core/error.hpp"
+#include "hemline/sim/mesh_topology.hpp"
+
+#include <map>
 
 namespace hemline::sim {
 
@@ -148,7 +151,141 @@ SurfacePoint closest(const EllipsoidShape& p, const Vec3& x) {
   return s;
 }
 
+SurfacePoint closest(const MeshShape& p, const Vec3& x) {
+  const auto h = p.collider->closest(x);
+  return {h.distance, h.point, h.normal};
+}
+
+// Closest point on triangle abc to x (Ericson, Real-Time Collision Detection 5.1.5); `region` is
+// 0–2 for a vertex, 3–5 for edge (k, k+1), 6 for the face.
+Vec3 closest_on_triangle(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c, int& region) {
+  const Vec3 ab = b - a, ac = c - a, ap = x - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return region = 0, a;
+  const Vec3 bp = x - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return region = 1, b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return region = 3, Vec3(a + d1 / (d1 - d3) * ab);
+  const Vec3 cp = x - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return region = 2, c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return region = 5, Vec3(a + d2 / (d2 - d6) * ac);
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return region = 4, Vec3(b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b));
+  const double denom = 1 / (va + vb + vc);
+  region = 6;
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
 }  // namespace
+
+MeshCollider::MeshCollider(const TriangleMesh& mesh, double search_radius)
+    : mesh_(mesh), radius_(search_radius) {
+  require(std::isfinite(search_radius) && search_radius > 0,
+          "MeshCollider: search_radius = ", search_radius, " must be > 0");
+  const auto edges = mesh_edges(mesh);  // validates; rejects degenerate / non-manifold meshes
+  require(!mesh.triangles.empty(), "MeshCollider: the mesh has no triangles");
+  const std::size_t nt = mesh.triangles.size();
+  face_n_.resize(nt);
+  vertex_n_.assign(mesh.vertices.size(), Vec3::Zero());
+  std::map<std::pair<int, int>, Vec3> edge_sum;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& f = mesh.triangles[t];
+    const Vec3 &a = mesh.vertices[f[0]], &b = mesh.vertices[f[1]], &c = mesh.vertices[f[2]];
+    face_n_[t] = (b - a).cross(c - a).normalized();
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p0 = mesh.vertices[f[k]];
+      const Vec3 u = (mesh.vertices[f[(k + 1) % 3]] - p0).normalized();
+      const Vec3 w = (mesh.vertices[f[(k + 2) % 3]] - p0).normalized();
+      vertex_n_[f[k]] += std::acos(std::clamp(u.dot(w), -1.0, 1.0)) * face_n_[t];
+      edge_sum[{std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])}] += face_n_[t];
+    }
+  }
+  for (auto& n : vertex_n_) n.normalize();
+  edge_n_.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const auto& f = mesh.triangles[t];
+      edge_n_[t][k] =
+          edge_sum[{std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])}].normalized();
+    }
+  // Uniform grid of cell 2r; a triangle is listed in every cell its bounding box touches.
+  const Eigen::AlignedBox3d box = mesh.bounds();
+  cell_ = 2 * radius_;
+  origin_ = box.min() - Vec3::Constant(cell_);
+  dims_ = ((box.max() - origin_) / cell_).array().floor().cast<int>() + 2;
+  require(static_cast<double>(dims_.x()) * dims_.y() * dims_.z() < 2e7,
+          "MeshCollider: search_radius ", radius_, " is too small for a mesh of size ",
+          box.sizes().maxCoeff(), " m (grid too large)");
+  const int ncell = dims_.x() * dims_.y() * dims_.z();
+  std::vector<std::vector<int>> cells(ncell);
+  for (std::size_t t = 0; t < nt; ++t) {
+    Eigen::AlignedBox3d tb;
+    for (int k = 0; k < 3; ++k) tb.extend(mesh.vertices[mesh.triangles[t][k]]);
+    const Eigen::Vector3i lo = ((tb.min() - origin_) / cell_).array().floor().cast<int>();
+    const Eigen::Vector3i hi = ((tb.max() - origin_) / cell_).array().floor().cast<int>();
+    for (int i = lo.x(); i <= hi.x(); ++i)
+      for (int j = lo.y(); j <= hi.y(); ++j)
+        for (int k = lo.z(); k <= hi.z(); ++k)
+          cells[(k * dims_.y() + j) * dims_.x() + i].push_back(static_cast<int>(t));
+  }
+  cell_start_.assign(ncell + 1, 0);
+  for (int c = 0; c < ncell; ++c)
+    cell_start_[c + 1] = cell_start_[c] + static_cast<int>(cells[c].size());
+  cell_tris_.reserve(cell_start_.back());
+  for (const auto& c : cells) cell_tris_.insert(cell_tris_.end(), c.begin(), c.end());
+}
+
+MeshCollider::Hit MeshCollider::closest(const Vec3& x) const {
+  Hit hit;
+  const Vec3 g = (x - origin_) / cell_;
+  const Eigen::Vector3i c = g.array().floor().cast<int>();
+  int side[3];
+  for (int a = 0; a < 3; ++a) side[a] = g[a] - c[a] < 0.5 ? -1 : 1;
+  double best = radius_ * radius_;
+  int best_t = -1, best_region = 6;
+  Vec3 best_p = Vec3::Zero();
+  for (int dx = 0; dx <= 1; ++dx)
+    for (int dy = 0; dy <= 1; ++dy)
+      for (int dz = 0; dz <= 1; ++dz) {
+        const int i = c.x() + dx * side[0], j = c.y() + dy * side[1], k = c.z() + dz * side[2];
+        if (i < 0 || j < 0 || k < 0 || i >= dims_.x() || j >= dims_.y() || k >= dims_.z()) continue;
+        const int cell = (k * dims_.y() + j) * dims_.x() + i;
+        for (int q = cell_start_[cell]; q < cell_start_[cell + 1]; ++q) {
+          const int t = cell_tris_[q];
+          const auto& f = mesh_.triangles[t];
+          int region = 6;
+          const Vec3 p = closest_on_triangle(x, mesh_.vertices[f[0]], mesh_.vertices[f[1]],
+                                             mesh_.vertices[f[2]], region);
+          const double d2 = (x - p).squaredNorm();
+          if (d2 < best) {
+            best = d2;
+            best_t = t;
+            best_p = p;
+            best_region = region;
+          }
+        }
+      }
+  if (best_t < 0) return hit;
+  const auto& f = mesh_.triangles[best_t];
+  Vec3 pseudo;
+  if (best_region < 3)
+    pseudo = vertex_n_[f[best_region]];
+  else if (best_region < 6)
+    pseudo = edge_n_[best_t][best_region - 3];
+  else
+    pseudo = face_n_[best_t];
+  const Vec3 d = x - best_p;
+  const double dist = std::sqrt(best);
+  const double sign = d.dot(pseudo) < 0 ? -1 : 1;
+  hit.distance = sign * dist;
+  hit.point = best_p;
+  hit.normal = dist > 1e-12 ? Vec3(sign * d / dist) : pseudo;
+  return hit;
+}
 
 SurfacePoint closest_surface_point(const Shape& shape, const Vec3& x) {
   return std::visit([&](const auto& s) { return closest(s, x); }, shape);
@@ -174,6 +311,8 @@ void validate(const Shape& shape) {
           require(s.pose.matrix().allFinite() && s.half_extents.allFinite() &&
                       (s.half_extents.array() > 0).all(),
                   "BoxShape: half extents must be > 0, pose finite");
+        } else if constexpr (std::is_same_v<T, MeshShape>) {
+          require(s.collider != nullptr, "MeshShape: no collider");
         } else {
           require(s.center.allFinite() && s.radii.allFinite() && (s.radii.array() > 0).all(),
                   "EllipsoidShape: radii must be > 0, centre finite");

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include "hemline/io/obj.hpp"
 #include "test_util.hpp"
 
 namespace hemline::sim {
@@ -262,6 +263,31 @@ TEST(Cloth, GraspHoldsBelowItsMaximumForceAndSlipsAbove) {
   EXPECT_EQ(c.grasp(far, 0.02, 1.0), -1);  // nothing in reach: a result, not an error
   EXPECT_INVALID(c.grasp(far, 0, 1.0), "reach");
   EXPECT_INVALID(c.grasp_status(7), "grasp id 7");
+}
+
+TEST(Cloth, DrapesOverTheScannedHeadWithoutEnteringIt) {
+  HEMLINE_REQUIRE_SHARED_DATA(data);
+  TriangleMesh head = io::read_obj(data / "head-scan-leeperrysmith/LeePerrySmith.obj");
+  for (auto& v : head.vertices) v = 0.0495 * Vec3(v.x(), -v.z(), v.y());  // metres, z up
+  const auto collider = std::make_shared<const MeshCollider>(head, 0.01);
+  Vec3 crown = head.vertices.front();
+  for (const auto& v : head.vertices)
+    if (v.z() > crown.z()) crown = v;
+  const double top = crown.z();
+  Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
+  above.translation() = crown + Vec3(0, 0, 0.03);
+  Cloth c(sheet(0.24, 0.24, 0.02, above), knit_material());
+  c.add_collider(MeshShape{collider});
+  int contacts = 0;
+  int inside = 0;
+  for (int s = 0; s < 240; ++s) {
+    contacts += c.step(1.0 / 240).contacts;
+    // It lands on the crown (later it slides off the bald scan).
+    if (s == 60) EXPECT_GT(c.positions()[c.positions().size() / 2].z(), top - 0.005);
+    for (const auto& p : c.positions()) inside += collider->closest(p).distance < 0;
+  }
+  EXPECT_GT(contacts, 100);
+  EXPECT_EQ(inside, 0);  // no particle ever inside the head
 }
 
 TEST(Cloth, BadInputIsNamed) {

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <random>
 
+#include "hemline/io/obj.hpp"
 #include "test_util.hpp"
 
 namespace hemline::sim {
@@ -69,6 +70,76 @@ TEST(Colliders, KnownAnswersForTheOtherShapes) {
   EXPECT_INVALID(validate(SphereShape{Vec3::Zero(), -1}), "radius");
   EXPECT_INVALID(validate(CapsuleShape{Vec3::Zero(), Vec3::Zero(), 0.1}), "distinct");
   EXPECT_INVALID(validate(PlaneShape{Vec3(0, 0, 2), 0}), "unit");
+}
+
+// Parity of the crossings of the ray x + t (1, 0.1, 0.05), t > 0, with the mesh (Möller–Trumbore).
+bool inside_by_ray(const TriangleMesh& m, const Vec3& x) {
+  const Vec3 dir = Vec3(1, 0.1, 0.05).normalized();
+  int crossings = 0;
+  for (const auto& f : m.triangles) {
+    const Vec3 &a = m.vertices[f[0]], &b = m.vertices[f[1]], &c = m.vertices[f[2]];
+    const Vec3 e1 = b - a, e2 = c - a, p = dir.cross(e2);
+    const double det = e1.dot(p);
+    if (std::abs(det) < 1e-15) continue;
+    const Vec3 s = x - a;
+    const double u = s.dot(p) / det;
+    if (u < 0 || u > 1) continue;
+    const Vec3 q = s.cross(e1);
+    const double v = dir.dot(q) / det;
+    if (v < 0 || u + v > 1) continue;
+    if (e2.dot(q) / det > 0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+TEST(Colliders, MeshColliderMatchesBruteForceOnTheScannedHead) {
+  HEMLINE_REQUIRE_SHARED_DATA(data);
+  // Arbitrary units, ≈ 0.0495 m each (SOURCE.md: a 15.5 cm wide head).
+  TriangleMesh head = io::read_obj(data / "head-scan-leeperrysmith/LeePerrySmith.obj");
+  for (auto& v : head.vertices) v *= 0.0495;
+  const double r = 0.01;
+  const auto collider = std::make_shared<const MeshCollider>(head, r);
+  const MeshShape shape{collider};
+  std::mt19937_64 rng(8);
+  std::uniform_int_distribution<std::size_t> pick(0, head.vertices.size() - 1);
+  std::normal_distribution<double> g(0, 0.006);
+  int tested = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Vec3 x = head.vertices[pick(rng)] + Vec3(g(rng), g(rng), g(rng));
+    double brute = 1e300;
+    for (const auto& f : head.triangles) {
+      // Brute force by dense barycentric sampling would be slow; use the exact routine's
+      // independent twin: the distance to each triangle by projection + edges.
+      const Vec3 &a = head.vertices[f[0]], &b = head.vertices[f[1]], &c = head.vertices[f[2]];
+      const Vec3 n = (b - a).cross(c - a).normalized();
+      const Vec3 p = x - n.dot(x - a) * n;
+      const double A = (b - a).cross(c - a).dot(n);
+      const double l0 = (b - p).cross(c - p).dot(n) / A, l1 = (c - p).cross(a - p).dot(n) / A;
+      double d;
+      if (l0 >= 0 && l1 >= 0 && l0 + l1 <= 1) {
+        d = std::abs(n.dot(x - a));
+      } else {
+        d = 1e300;
+        const Vec3* v[3] = {&a, &b, &c};
+        for (int e = 0; e < 3; ++e) {
+          const Vec3 &s0 = *v[e], &s1 = *v[(e + 1) % 3];
+          const double t = std::clamp((x - s0).dot(s1 - s0) / (s1 - s0).squaredNorm(), 0.0, 1.0);
+          d = std::min(d, (x - (s0 + t * (s1 - s0))).norm());
+        }
+      }
+      brute = std::min(brute, d);
+    }
+    const SurfacePoint s = closest_surface_point(shape, x);
+    if (brute >= r) {
+      EXPECT_TRUE(std::isinf(s.distance));
+      continue;
+    }
+    ++tested;
+    EXPECT_NEAR(std::abs(s.distance), brute, 1e-12);
+    EXPECT_EQ(s.distance < 0, inside_by_ray(head, x)) << "point " << x.transpose();
+  }
+  EXPECT_GT(tested, 200);
+  EXPECT_INVALID(MeshCollider(head, 0), "search_radius");
 }
 
 }  // namespace

@@ -4,7 +4,13 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
+#include <limits>
+#include <memory>
 #include <variant>
+#include <vector>
+
+#include "hemline/core/mesh.hpp"
 
 namespace hemline::sim {
 
@@ -36,8 +42,36 @@ struct EllipsoidShape {  ///< a head: centre, axes (columns, orthonormal), half 
   Vec3 radii = Vec3(0.08, 0.1, 0.1);
 };
 
-using Shape =
-    std::variant<PlaneShape, SphereShape, CapsuleShape, CylinderShape, BoxShape, EllipsoidShape>;
+/// A static triangle mesh (e.g. a scanned head), prepared once: a uniform grid of triangles and
+/// angle-weighted pseudo-normals (Bærentzen & Aanæs 2005) for the sign, exact for closed meshes.
+/// Queries look `search_radius` around the point; further away the distance is +inf.
+class MeshCollider {
+ public:
+  /// @throws InvalidArgument on an invalid or degenerate mesh, or search_radius ≤ 0.
+  explicit MeshCollider(const TriangleMesh& mesh, double search_radius = 0.05);
+  struct Hit {
+    double distance = std::numeric_limits<double>::infinity();  ///< signed (< 0 inside)
+    Eigen::Vector3d point = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::UnitZ();
+  };
+  Hit closest(const Eigen::Vector3d& x) const;
+  const TriangleMesh& mesh() const { return mesh_; }
+
+ private:
+  TriangleMesh mesh_;
+  double radius_, cell_;
+  Eigen::Vector3d origin_;
+  Eigen::Vector3i dims_;
+  std::vector<int> cell_start_, cell_tris_;
+  std::vector<Eigen::Vector3d> face_n_, vertex_n_;
+  std::vector<std::array<Eigen::Vector3d, 3>> edge_n_;  ///< per triangle, edge k = (v_k, v_k+1)
+};
+
+struct MeshShape {
+  std::shared_ptr<const MeshCollider> collider;
+};
+
+using Shape = std::variant<PlaneShape, SphereShape, CapsuleShape, CylinderShape, BoxShape,
+                           EllipsoidShape, MeshShape>;
 
 /// Signed distance (negative inside), closest surface point and outward unit normal there.
 struct SurfacePoint {
