@@ -3,8 +3,8 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
-pybind11_add_module(_hemline bindings.cpp bind_policy.cpp)
-target_link_libraries(_hemline PRIVATE hemline::io hemline::filter hemline::model hemline::policy)
+pybind11_add_module(_hemline bindings.cpp bind_policy.cpp bind_sim.cpp)
+target_link_libraries(_hemline PRIVATE hemline::io hemline::filter hemline::model hemline::policy hemline::sim)
 target_compile_definitions(_hemline PRIVATE HEMLINE_VERSION="${PROJECT_VERSION}")
 hemline_target_warnings(_hemline)
 

@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include "convert.hpp"
 #include "hemline/core/camera.hpp"
 #include "hemline/core/frame.hpp"
 #include "hemline/core/synthetic.hpp"
@@ -26,6 +27,7 @@ namespace py = pybind11;
 using namespace hemline;
 
 void bind_policy(py::module_& m);  // bind_policy.cpp
+void bind_sim(py::module_& m);     // bind_sim.cpp
 
 namespace {
 
@@ -94,6 +96,8 @@ Pose pose_from_matrix(const Eigen::Matrix4d& M, const std::string& parent,
                                          M.topRightCorner<3, 1>());
 }
 
+}  // namespace
+
 py::dict mesh_dict(const TriangleMesh& m) {
   py::dict d;
   py::array_t<double> v({static_cast<py::ssize_t>(m.vertices.size()), py::ssize_t{3}});
@@ -119,8 +123,6 @@ TriangleMesh mesh_from(py::array_t<double, py::array::c_style | py::array::force
   m.validate("mesh");
   return m;
 }
-
-}  // namespace
 
 namespace {
 
@@ -350,6 +352,7 @@ PYBIND11_MODULE(_hemline, m) {
   bind_filter(m);
   bind_model(m);
   bind_policy(m);
+  bind_sim(m);
 
   // ---- OrganizedCloud ----
   py::class_<OrganizedCloud>(

@@ -1,0 +1,148 @@
+// pybind11 bindings of the cloth simulator (module sim): garments with labelled openings, boundary
+// loops of any mesh, and an XPBD cloth scene to step from Python.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "convert.hpp"
+#include "hemline/core/error.hpp"
+#include "hemline/sim/cloth.hpp"
+#include "hemline/sim/garment.hpp"
+#include "hemline/sim/mesh_topology.hpp"
+
+using namespace hemline;
+
+namespace {
+
+py::dict garment_dict(const sim::Garment& g) {
+  py::dict d = mesh_dict(g.mesh);
+  d["kind"] = g.kind;
+  py::dict openings;
+  for (const auto& o : g.openings) openings[py::str(o.name)] = o.loop;
+  d["openings"] = openings;
+  d["skeleton_center"] = g.skeleton.center;
+  d["skeleton_ends"] = g.skeleton.ends;
+  return d;
+}
+
+py::array_t<double> points(const std::vector<Eigen::Vector3d>& x) {
+  py::array_t<double> a({static_cast<py::ssize_t>(x.size()), py::ssize_t{3}});
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (int k = 0; k < 3; ++k) a.mutable_at(i, k) = x[i][k];
+  return a;
+}
+
+Eigen::Isometry3d at(const Eigen::Vector3d& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = p;
+  return T;
+}
+
+}  // namespace
+
+void bind_sim(py::module_& m) {
+  m.def(
+      "make_garment",
+      [](const std::string& kind, double spacing, const std::map<std::string, double>& dims) {
+        sim::GarmentOptions o;
+        o.spacing = spacing;
+        o.dims = dims;
+        return garment_dict(sim::make_garment(sim::garment_kind(kind), o));
+      },
+      py::arg("kind"), py::arg("spacing") = 0.02, py::arg("dims") = std::map<std::string, double>{},
+      "A garment sewn from its pattern: vertices, triangles, openings {name: loop}, skeleton");
+  m.def(
+      "boundary_loops",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> v,
+         py::array_t<int, py::array::c_style | py::array::forcecast> t, double weld) {
+        TriangleMesh mesh = mesh_from(v, t);
+        if (weld > 0) mesh = sim::weld_vertices(mesh, weld);
+        return sim::boundary_loops(mesh);
+      },
+      py::arg("vertices"), py::arg("triangles"), py::arg("weld_tolerance") = 0.0,
+      "Boundary loops (openings) of a triangle mesh, longest first");
+
+  py::class_<sim::Cloth>(m, "Cloth", "XPBD cloth scene (thesis workcell); step it with step(dt)")
+      .def(py::init([](py::array_t<double, py::array::c_style | py::array::forcecast> v,
+                       py::array_t<int, py::array::c_style | py::array::forcecast> t,
+                       const std::string& material, int substeps, bool self_collision) {
+             require(material == "knit" || material == "woven", "Cloth: material '", material,
+                     "' is not one of knit, woven");
+             const TriangleMesh mesh = mesh_from(v, t);
+             sim::ClothOptions o;
+             o.substeps = substeps;
+             o.self_collision_distance =
+                 self_collision ? sim::self_collision_distance_for(mesh) : 0.0;
+             return sim::Cloth(
+                 mesh, material == "knit" ? sim::knit_material() : sim::woven_material(), o);
+           }),
+           py::arg("vertices"), py::arg("triangles"), py::arg("material") = "knit",
+           py::arg("substeps") = 8, py::arg("self_collision") = true)
+      .def(
+          "step",
+          [](sim::Cloth& c, double dt) {
+            const auto r = c.step(dt);
+            py::dict d;
+            d["finite"] = r.finite;
+            d["max_strain"] = r.max_strain;
+            d["contacts"] = r.contacts;
+            return d;
+          },
+          py::arg("dt") = 1.0 / 240)
+      .def_property_readonly("positions", [](const sim::Cloth& c) { return points(c.positions()); })
+      .def_property_readonly("velocities",
+                             [](const sim::Cloth& c) { return points(c.velocities()); })
+      .def_property_readonly("energy", &sim::Cloth::energy)
+      .def_property_readonly("max_strain", &sim::Cloth::max_strain)
+      .def_property_readonly("total_mass", &sim::Cloth::total_mass)
+      .def(
+          "add_plane",
+          [](sim::Cloth& c, const Eigen::Vector3d& n, double offset) {
+            return c.add_collider(sim::PlaneShape{n, offset});
+          },
+          py::arg("normal"), py::arg("offset") = 0.0)
+      .def(
+          "add_sphere",
+          [](sim::Cloth& c, const Eigen::Vector3d& center, double r) {
+            return c.add_collider(sim::SphereShape{center, r});
+          },
+          py::arg("center"), py::arg("radius"))
+      .def(
+          "add_capsule",
+          [](sim::Cloth& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {
+            return c.add_collider(sim::CapsuleShape{a, b, r});
+          },
+          py::arg("a"), py::arg("b"), py::arg("radius"))
+      .def(
+          "add_ellipsoid",
+          [](sim::Cloth& c, const Eigen::Vector3d& center, const Eigen::Matrix3d& axes,
+             const Eigen::Vector3d& radii) {
+            return c.add_collider(sim::EllipsoidShape{center, axes, radii});
+          },
+          py::arg("center"), py::arg("axes") = Eigen::Matrix3d::Identity(), py::arg("radii"))
+      .def(
+          "grasp",
+          [](sim::Cloth& c, const Eigen::Vector3d& p, double reach, double max_force) {
+            return c.grasp(at(p), reach, max_force);
+          },
+          py::arg("position"), py::arg("reach"), py::arg("max_force"),
+          "Attach the particles within reach; returns the grasp id or -1 if none is in reach")
+      .def(
+          "move_grasp",
+          [](sim::Cloth& c, int id, const Eigen::Vector3d& p) { c.move_grasp(id, at(p)); },
+          py::arg("id"), py::arg("position"))
+      .def("release", &sim::Cloth::release, py::arg("id"))
+      .def(
+          "grasp_status",
+          [](const sim::Cloth& c, int id) {
+            const auto s = c.grasp_status(id);
+            py::dict d;
+            d["active"] = s.active;
+            d["slipped"] = s.slipped;
+            d["particles"] = s.particles;
+            d["force"] = s.force;
+            return d;
+          },
+          py::arg("id"));
+}
