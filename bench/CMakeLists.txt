@@ -58,3 +58,23 @@ if(PAGMO_INCLUDE_DIR AND PAGMO_LIBRARY)
 else()
   message(STATUS "bench: pagmo not found; pagmo_pipe disabled (scripts/install-deps.sh --bench)")
 endif()
+
+# Cloth: hemline's XPBD against Bullet's classic soft body (optional peer, libbullet-dev).
+add_executable(sim_bench sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE hemline::sim hemline_bench_util)
+hemline_target_warnings(sim_bench)
+find_path(BULLET_INCLUDE_DIR btBulletDynamicsCommon.h PATH_SUFFIXES bullet)
+find_library(BULLET_SOFT_LIBRARY BulletSoftBody)
+find_library(BULLET_DYNAMICS_LIBRARY BulletDynamics)
+find_library(BULLET_COLLISION_LIBRARY BulletCollision)
+find_library(BULLET_MATH_LIBRARY LinearMath)
+if(BULLET_INCLUDE_DIR AND BULLET_SOFT_LIBRARY AND BULLET_DYNAMICS_LIBRARY AND BULLET_COLLISION_LIBRARY
+   AND BULLET_MATH_LIBRARY)
+  message(STATUS "bench: Bullet found; sim_bench compares with its soft body")
+  target_compile_definitions(sim_bench PRIVATE HEMLINE_BENCH_BULLET=1)
+  target_include_directories(sim_bench SYSTEM PRIVATE ${BULLET_INCLUDE_DIR})
+  target_link_libraries(sim_bench PRIVATE ${BULLET_SOFT_LIBRARY} ${BULLET_DYNAMICS_LIBRARY}
+                                          ${BULLET_COLLISION_LIBRARY} ${BULLET_MATH_LIBRARY})
+else()
+  message(STATUS "bench: Bullet not found; sim_bench without peer (scripts/install-deps.sh --bench)")
+endif()

@@ -86,8 +86,8 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
   validate(material);
   require(options.substeps >= 1, "Cloth: substeps = ", options.substeps, " must be >= 1");
   require(options.gravity.allFinite(), "Cloth: gravity is not finite");
-  require(options.self_collision_interval >= 1, "Cloth: self_collision_interval = ",
-          options.self_collision_interval, " must be >= 1");
+  require(options.self_collision_interval >= 1,
+          "Cloth: self_collision_interval = ", options.self_collision_interval, " must be >= 1");
   require(std::isfinite(options.self_collision_distance) && options.self_collision_distance >= 0,
           "Cloth: self_collision_distance = ", options.self_collision_distance,
           " must be finite and >= 0");
@@ -188,11 +188,18 @@ void Cloth::set_position(int i, const Vector3d& x) {
   x_[i] = x;
 }
 
-// Pushes particles out of the colliders to the contact margin; with friction, the tangential part
-// of this substep's displacement is cancelled (static: |Δt| < μ_s · depth) or reduced by
-// μ_k · depth (kinetic) — position-level Coulomb friction.
-void Cloth::project_contacts(bool friction, StepReport& report) {
+// Pushes particles out of the colliders to the contact margin. The first pass of a substep
+// (`first`) records each particle's deepest penetration and its normal; the last pass pushes out
+// again and applies position-level Coulomb friction to the substep's whole displacement (gravity
+// and cloth tension alike): the tangential part is cancelled if shorter than μ_s · depth (static),
+// else shortened by μ_k · depth (kinetic), with the depth of the first pass (the penetration the
+// free motion of this substep produced).
+void Cloth::project_contacts(bool first, StepReport& report) {
   const std::size_t n = x_.size();
+  if (first) {
+    contact_depth_.assign(n, 0.0);
+    contact_normal_.resize(n);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (w_[i] == 0) continue;
     for (const auto& shape : colliders_) {
@@ -201,18 +208,23 @@ void Cloth::project_contacts(bool friction, StepReport& report) {
       }
       const SurfacePoint sp = closest_surface_point(shape, x_[i]);
       if (sp.distance >= mat_.thickness) continue;
-      if (friction) ++report.contacts;
       const double depth = mat_.thickness - sp.distance;
       x_[i] += depth * sp.normal;
-      if (!friction) continue;
-      const Vector3d step = x_[i] - prev_[i];
-      const Vector3d tangential = step - step.dot(sp.normal) * sp.normal;
-      const double t = tangential.norm();
-      if (t < mat_.friction_static * depth) {
-        x_[i] -= tangential;
-      } else if (t > 0) {
-        x_[i] -= tangential * std::min(1.0, mat_.friction_kinetic * depth / t);
+      if (depth > contact_depth_[i]) {
+        contact_depth_[i] = depth;
+        contact_normal_[i] = sp.normal;
       }
+    }
+    if (first || contact_depth_[i] == 0) continue;
+    ++report.contacts;
+    const Vector3d& nrm = contact_normal_[i];
+    const Vector3d step = x_[i] - prev_[i];
+    const Vector3d tangential = step - step.dot(nrm) * nrm;
+    const double t = tangential.norm();
+    if (t < mat_.friction_static * contact_depth_[i]) {
+      x_[i] -= tangential;
+    } else if (t > 0) {
+      x_[i] -= tangential * std::min(1.0, mat_.friction_kinetic * contact_depth_[i] / t);
     }
   }
 }

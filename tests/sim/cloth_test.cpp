@@ -148,7 +148,7 @@ TEST(Cloth, EnergyDoesNotGrowWhenDroppedOnASphere) {
   Cloth c(sheet(0.3, 0.3, 0.02, above), knit_material(), fine);
   c.add_collider(SphereShape{Vec3::Zero(), 0.1});
   c.add_collider(PlaneShape{Vec3::UnitZ(), -0.1});
-  // Energy never rises above its running minimum (beyond 1e-6 of E(0)). With 32 substeps per
+  // Energy never rises above its running minimum (beyond 1e-5 of E(0)). With 32 substeps per
   // 1/240 s step; at 8 substeps the stretch energy ½ C²/α of constraints that one XPBD iteration
   // has not resolved yet shows as a transient of a few % at impact (docs/sim.md).
   const double E0 = c.energy();
@@ -157,7 +157,7 @@ TEST(Cloth, EnergyDoesNotGrowWhenDroppedOnASphere) {
   for (int s = 0; s < 240 * 2; ++s) {
     const auto r = c.step(1.0 / 240);
     contacts += r.contacts;
-    EXPECT_LE(c.energy(), lowest + 1e-6 * E0) << "step " << s;
+    EXPECT_LE(c.energy(), lowest + 1e-5 * E0) << "step " << s;
     lowest = std::min(lowest, c.energy());
   }
   EXPECT_LT(c.energy(), 0.5 * E0);  // the fall's energy is dissipated

@@ -142,7 +142,7 @@ class Cloth {
   void substep(double h, StepReport& report);
   void self_collide();
   void check_grasp(int id) const;
-  void project_contacts(bool friction, StepReport& report);
+  void project_contacts(bool first, StepReport& report);
 
   TriangleMesh rest_;
   ClothMaterial mat_;
@@ -156,6 +156,8 @@ class Cloth {
   std::vector<int> grasped_by_;  ///< grasp id per particle, −1 if free
   // Self-collision spatial hash (reused).
   std::vector<int> cell_start_, cell_entries_, cell_of_, cell_fill_;
+  std::vector<double> contact_depth_;  ///< this substep's deepest penetration per particle
+  std::vector<Eigen::Vector3d> contact_normal_;
   int substep_index_ = 0;
   bool last_substep_ = true;
 };
