@@ -237,8 +237,22 @@ void Cloth::substep(double h, StepReport& report) {
     v_[i] += h * opt_.gravity;
     x_[i] += h * v_[i];
   }
+  // Grasped particles are kinematic: they sit at their place in the pinch frame; the constraint
+  // forces the cloth exerts on them (plus their weight) are what the grasp must hold.
+  for (auto& g : grasps_) {
+    if (!g.status.active) continue;
+    for (std::size_t k = 0; k < g.particles.size(); ++k) {
+      const int i = g.particles[k];
+      x_[i] = g.pinch * g.local[k];
+      g.force_sum -= mass_[i] * opt_.gravity;
+    }
+  }
   project_contacts(true, report);
   const double h2 = h * h;
+  // Force of a constraint on particle i (dl · ∇ᵢC / h²), collected if i is grasped.
+  auto collect = [&](int i, const Vector3d& f) {
+    if (grasped_by_[i] >= 0) grasps_[grasped_by_[i]].force_sum -= f / h2;
+  };
   for (const auto& e : edges_) {
     const double wsum = w_[e.a] + w_[e.b];
     if (wsum == 0) continue;
@@ -250,6 +264,10 @@ void Cloth::substep(double h, StepReport& report) {
     const Vector3d g = d / len;
     x_[e.a] += w_[e.a] * dl * g;
     x_[e.b] -= w_[e.b] * dl * g;
+    if (!grasps_.empty()) {
+      collect(e.a, dl * g);
+      collect(e.b, -dl * g);
+    }
   }
   Vector3d grad[4];
   for (const auto& hg : hinges_) {
@@ -261,6 +279,8 @@ void Cloth::substep(double h, StepReport& report) {
       if (den <= 0) continue;
       const Vector3d dl = -C / den;
       for (int k = 0; k < 4; ++k) x_[hg.v[k]] += (w_[hg.v[k]] * hg.K[k]) * dl;
+      if (!grasps_.empty())
+        for (int k = 0; k < 4; ++k) collect(hg.v[k], hg.K[k] * dl);
       continue;
     }
     const double theta = dihedral(x_[hg.v[0]], x_[hg.v[1]], x_[hg.v[2]], x_[hg.v[3]], grad);
@@ -272,6 +292,8 @@ void Cloth::substep(double h, StepReport& report) {
     if (den <= 0) continue;
     const double dl = -C / den;
     for (int k = 0; k < 4; ++k) x_[hg.v[k]] += w_[hg.v[k]] * dl * grad[k];
+    if (!grasps_.empty())
+      for (int k = 0; k < 4; ++k) collect(hg.v[k], dl * grad[k]);
   }
   const double limit = 1 + mat_.max_strain;
   for (const auto& e : edges_) {
@@ -283,16 +305,9 @@ void Cloth::substep(double h, StepReport& report) {
     const double dl = -(len - limit * e.rest) / wsum;
     x_[e.a] += w_[e.a] * dl * d / len;
     x_[e.b] -= w_[e.b] * dl * d / len;
-  }
-  // Grasps: attached particles go to their place in the pinch frame; the displacement this needs
-  // measures the holding force.
-  for (auto& g : grasps_) {
-    if (!g.status.active) continue;
-    for (std::size_t k = 0; k < g.particles.size(); ++k) {
-      const int i = g.particles[k];
-      const Vector3d target = g.pinch * g.local[k];
-      g.impulse += mass_[i] * (target - x_[i]) / h;
-      x_[i] = target;
+    if (!grasps_.empty()) {
+      collect(e.a, dl * d / len);
+      collect(e.b, -dl * d / len);
     }
   }
   // Self-collision every `self_collision_interval` substeps and in the last one.
@@ -312,17 +327,17 @@ StepReport Cloth::step(double dt) {
   const auto x0 = x_, v0 = v_;
   StepReport r;
   const double h = dt / opt_.substeps;
-  for (auto& g : grasps_) g.impulse.setZero();
+  for (auto& g : grasps_) g.force_sum.setZero();
   for (int s = 0; s < opt_.substeps; ++s) {
     substep_index_ = s;
     last_substep_ = s + 1 == opt_.substeps;
     substep(h, r);
   }
-  // Holding force of each grasp: the impulse it delivered over the step, per second.
+  // Holding force of each grasp: the mean over the substeps of the forces it had to balance.
   for (std::size_t id = 0; id < grasps_.size(); ++id) {
     Grasp& g = grasps_[id];
     if (!g.status.active) continue;
-    g.status.force = g.impulse.norm() / dt;
+    g.status.force = g.force_sum.norm() / opt_.substeps;
     if (g.status.force > g.max_force) {
       g.status.slipped = true;
       release(static_cast<int>(id));
@@ -354,7 +369,10 @@ int Cloth::grasp(const Eigen::Isometry3d& pinch, double reach, double max_force)
   }
   if (g.particles.empty()) return -1;
   const int id = static_cast<int>(grasps_.size());
-  for (const int i : g.particles) grasped_by_[i] = id;
+  for (const int i : g.particles) {
+    grasped_by_[i] = id;
+    w_[i] = 0;  // kinematic while held
+  }
   g.status.active = true;
   g.status.particles = static_cast<int>(g.particles.size());
   grasps_.push_back(std::move(g));
@@ -375,7 +393,11 @@ void Cloth::move_grasp(int id, const Eigen::Isometry3d& pinch) {
 void Cloth::release(int id) {
   check_grasp(id);
   Grasp& g = grasps_[id];
-  for (const int i : g.particles) grasped_by_[i] = -1;
+  for (const int i : g.particles) {
+    grasped_by_[i] = -1;
+    w_[i] = w_free_[i];
+    // Leave with the pinch's velocity, not zero.
+  }
   g.status.active = false;
   g.status.particles = 0;
 }

@@ -52,8 +52,10 @@ struct ClothOptions {
 /// of `mesh`: 1.05 × the largest triangle circumradius.
 double self_collision_distance_for(const TriangleMesh& mesh);
 
-/// A grasp: particles within `reach` of the pinch point follow the pinch frame rigidly; the grasp
-/// lets go ("slips") in a step where the force holding them exceeds `max_force` (grip × friction).
+/// A grasp: particles within `reach` of the pinch point follow the pinch frame rigidly (kinematic);
+/// the holding force is the sum of the constraint forces the cloth exerts on them plus their
+/// weight, averaged over a step's substeps; the grasp lets go ("slips") in a step where it exceeds
+/// `max_force` (grip × friction).
 struct GraspStatus {
   bool active = false;   ///< holding particles now
   bool slipped = false;  ///< let go because the force exceeded max_force
@@ -137,7 +139,7 @@ class Cloth {
     std::vector<Eigen::Vector3d> local;  ///< particle positions in the pinch frame
     double max_force = 0;
     GraspStatus status;
-    Eigen::Vector3d impulse = Eigen::Vector3d::Zero();  ///< Σ m Δx / h over this step's substeps
+    Eigen::Vector3d force_sum = Eigen::Vector3d::Zero();  ///< Σ over substeps of held forces
   };
   void substep(double h, StepReport& report);
   void self_collide();
