@@ -7,6 +7,7 @@
 
 #include "convert.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/sim/cap_task.hpp"
 #include "hemline/sim/cloth.hpp"
 #include "hemline/sim/garment.hpp"
 #include "hemline/sim/mesh_topology.hpp"
@@ -62,6 +63,27 @@ void bind_sim(py::module_& m) {
       },
       py::arg("vertices"), py::arg("triangles"), py::arg("weld_tolerance") = 0.0,
       "Boundary loops (openings) of a triangle mesh, longest first");
+
+  m.def(
+      "run_cap_on_head",
+      [](double grip, double friction, double depth, double tilt) {
+        sim::CapTaskSettings s;
+        s.grip_force = grip;
+        s.friction = friction;
+        s.pull_depth = depth;
+        s.tilt = tilt;
+        const auto e = sim::run_cap_on_head(s);
+        py::dict d;
+        d["outcome"] = sim::to_string(e.outcome);
+        d["slip_time"] = e.slip_time;
+        d["rim_depth"] = e.rim_depth;
+        d["crown_gap"] = e.crown_gap;
+        d["max_grasp_force"] = e.max_grasp_force;
+        d["max_strain"] = e.max_strain;
+        return d;
+      },
+      py::arg("grip") = 5.0, py::arg("friction") = 0.6, py::arg("depth") = 0.09,
+      py::arg("tilt") = 0.5, "One episode of the cap-on-head task; outcome as in thesis 6.3");
 
   py::class_<sim::Cloth>(m, "Cloth", "XPBD cloth scene (thesis workcell); step it with step(dt)")
       .def(py::init([](py::array_t<double, py::array::c_style | py::array::forcecast> v,

@@ -43,6 +43,6 @@ hemline_add_module(policy
   PUBLIC_DEPS hemline::core hemline::head Eigen3::Eigen)
 
 hemline_add_module(sim
-  SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/cloth.cpp
+  SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/cloth.cpp sim/cap_task.cpp
   PUBLIC_DEPS hemline::core Eigen3::Eigen
   PRIVATE_DEPS opencv::core opencv::imgproc)

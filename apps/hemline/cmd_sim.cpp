@@ -12,6 +12,7 @@
 #include "hemline/core/error.hpp"
 #include "hemline/io/obj.hpp"
 #include "hemline/io/ply.hpp"
+#include "hemline/sim/cap_task.hpp"
 #include "hemline/sim/cloth.hpp"
 #include "hemline/sim/garment.hpp"
 
@@ -151,6 +152,27 @@ void add_sim(CLI::App& app) {
   drop->add_option("--material", o->material, "auto (default), knit, woven");
   drop->add_flag("!--no-self-collision", o->self_collision, "Switch self-collision off");
   drop->callback([o] { run_drop(*o); });
+
+  auto* cap = sim->add_subcommand(
+      "cap", "Pull a knit cap over an ellipsoid head; report the outcome (thesis 6.3)");
+  auto cs = std::make_shared<sim::CapTaskSettings>();
+  auto json_out = std::make_shared<std::string>();
+  cap->add_option("--grip", cs->grip_force, "Max holding force per grasp in N (default 5)");
+  cap->add_option("--friction", cs->friction, "Cap-head friction mu_s (default 0.6)");
+  cap->add_option("--depth", cs->pull_depth, "Rim depth below the crown in m (default 0.09)");
+  cap->add_option("--tilt", cs->tilt, "Firmness-test tilt in rad (default 0.5)");
+  cap->add_option("--json", *json_out, "Write the episode as JSON to this file");
+  cap->callback([cs, json_out] {
+    const sim::CapEpisode e = sim::run_cap_on_head(*cs);
+    const json j = {{"outcome", sim::to_string(e.outcome)},
+                    {"slip_time_s", e.slip_time},
+                    {"rim_depth_m", e.rim_depth},
+                    {"crown_gap_m", e.crown_gap},
+                    {"max_grasp_force_n", e.max_grasp_force},
+                    {"max_strain", e.max_strain}};
+    std::cout << j.dump() << "\n";
+    if (!json_out->empty()) std::ofstream(*json_out) << j.dump(2) << "\n";
+  });
 }
 
 }  // namespace hemline::cli

@@ -36,3 +36,8 @@ def test_cloth_scene_steps_and_grasps():
     assert c.positions[:, 2].max() > 0.25
     with pytest.raises(ValueError, match="material"):
         hemline.Cloth(v, g["triangles"], material="silk")
+
+
+def test_cap_on_head_outcomes():
+    assert hemline.run_cap_on_head()["outcome"] == "success"
+    assert hemline.run_cap_on_head(grip=0.05)["outcome"] == "early_failure"

@@ -180,6 +180,11 @@ void Cloth::set_pinned(int i, bool pinned) {
   if (pinned) v_[i].setZero();
 }
 
+void Cloth::set_gravity(const Vector3d& g) {
+  require(g.allFinite(), "Cloth::set_gravity: gravity is not finite");
+  opt_.gravity = g;
+}
+
 void Cloth::set_position(int i, const Vector3d& x) {
   require(i >= 0 && i < static_cast<int>(x_.size()), "Cloth::set_position: particle ", i,
           " outside [0, ", x_.size(), ")");

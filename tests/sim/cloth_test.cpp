@@ -283,7 +283,9 @@ TEST(Cloth, DrapesOverTheScannedHeadWithoutEnteringIt) {
   for (int s = 0; s < 240; ++s) {
     contacts += c.step(1.0 / 240).contacts;
     // It lands on the crown (later it slides off the bald scan).
-    if (s == 60) EXPECT_GT(c.positions()[c.positions().size() / 2].z(), top - 0.005);
+    if (s == 60) {
+      EXPECT_GT(c.positions()[c.positions().size() / 2].z(), top - 0.005);
+    }
     for (const auto& p : c.positions()) inside += collider->closest(p).distance < 0;
   }
   EXPECT_GT(contacts, 100);

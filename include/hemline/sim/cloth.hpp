@@ -82,6 +82,9 @@ class Cloth {
   void set_collider(int index, const Shape& shape);
   /// Pins particle i at its current position (inverse mass 0), or releases it.
   void set_pinned(int i, bool pinned);
+  /// Changes gravity (e.g. to tilt the scene in a firmness test).
+  /// @throws InvalidArgument if not finite.
+  void set_gravity(const Eigen::Vector3d& g);
   /// Moves a pinned particle (kinematic attachment).
   void set_position(int i, const Eigen::Vector3d& x);
 
