@@ -305,9 +305,10 @@ void Cloth::substep(double h, StepReport& report) {
     const double wsum = w_[e.a] + w_[e.b];
     if (wsum == 0) continue;
     const Vector3d d = x_[e.a] - x_[e.b];
+    const double cap = limit * e.rest;
+    if (d.squaredNorm() <= cap * cap) continue;  // most edges: no square root
     const double len = d.norm();
-    if (len <= limit * e.rest) continue;
-    const double dl = -(len - limit * e.rest) / wsum;
+    const double dl = -(len - cap) / wsum;
     x_[e.a] += w_[e.a] * dl * d / len;
     x_[e.b] -= w_[e.b] * dl * d / len;
     if (!grasps_.empty()) {
