@@ -266,13 +266,7 @@ struct Parser {
 
 FilterConfig parse_filter_config(const std::string& text, const std::string& src) {
   pugi::xml_document doc;
-  const auto r = doc.load_buffer(text.data(), text.size());
-  if (!r)
-    fail(src, ": ", xml::where(text, static_cast<std::size_t>(r.offset)),
-         ": malformed XML: ", r.description());
-  const pugi::xml_node root = doc.document_element();
-  require(std::string(root.name()) == "pointcloudfilter", src,
-          ": root element must be <pointcloudfilter>, got <", root.name(), ">");
+  const pugi::xml_node root = xml::load(doc, text, src, "pointcloudfilter");
   FilterConfig cfg;
   cfg.source = src;
   Parser p{text, src, cfg};

@@ -199,13 +199,7 @@ std::vector<Primitive> read_json(const std::string& text, const std::string& src
 
 std::vector<Primitive> read_xml(const std::string& text, const std::string& src) {
   pugi::xml_document doc;
-  const auto r = doc.load_buffer(text.data(), text.size());
-  if (!r)
-    fail(src, ": ", xml::where(text, static_cast<std::size_t>(r.offset)),
-         ": malformed XML: ", r.description());
-  const pugi::xml_node root = doc.document_element();
-  require(std::string(root.name()) == "primitives", src,
-          ": root element must be <primitives>, got <", root.name(), ">");
+  const pugi::xml_node root = xml::load(doc, text, src, "primitives");
   std::vector<Primitive> out;
   for (const auto& n : root.children()) {
     if (n.type() != pugi::node_element) continue;

@@ -35,6 +35,20 @@ inline std::string where(std::string_view text, const pugi::xml_node& n) {
   return where(text, off);
 }
 
+/// Parses `text` (named `src` in errors) into `doc` and returns its root element.
+/// @throws InvalidArgument on malformed XML (with line and column) or another root element.
+inline pugi::xml_node load(pugi::xml_document& doc, const std::string& text, const std::string& src,
+                           const char* root_name) {
+  const auto r = doc.load_buffer(text.data(), text.size());
+  if (!r)
+    fail(src, ": ", where(text, static_cast<std::size_t>(r.offset)),
+         ": malformed XML: ", r.description());
+  const pugi::xml_node root = doc.document_element();
+  require(std::string(root.name()) == root_name, src, ": root element must be <", root_name,
+          ">, got <", root.name(), ">");
+  return root;
+}
+
 inline void check_attributes(const pugi::xml_node& n,
                              std::initializer_list<std::string_view> allowed,
                              const std::string& w) {
