@@ -7,17 +7,7 @@ import hemline
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
-LISTING_41 = """<pointcloudfilter>
-  <primitivegroup id="Tabletop" regex="tabletop" />
-  <primitivegroup id="Robot"
-    regex="rh_\\w+|ra_\\w+|lh_\\w+|la_\\w+" />
-  <primitivegroup id="Workspace" regex="workspace" />
-  <remove>
-    <group id="Tabletop" part="inner" />
-    <group id="Robot" part="inner" />
-    <group id="Workspace" part="outer" />
-</remove>
-</pointcloudfilter>"""
+LISTING_41 = (ROOT / "tests" / "data" / "thesis_listing_4_1.xml").read_text()  # shared with C++
 
 
 def test_listing_41_on_the_synthetic_tabletop():

@@ -1,0 +1,11 @@
+<pointcloudfilter>
+  <primitivegroup id="Tabletop" regex="tabletop" />
+  <primitivegroup id="Robot"
+    regex="rh_\w+|ra_\w+|lh_\w+|la_\w+" />
+  <primitivegroup id="Workspace" regex="workspace" />
+  <remove>
+    <group id="Tabletop" part="inner" />
+    <group id="Robot" part="inner" />
+    <group id="Workspace" part="outer" />
+</remove>
+</pointcloudfilter>
