@@ -280,7 +280,7 @@ void Cmaes::tell(std::span<const double> values) {
   require(k == params_.lambda, "Cmaes::tell: the told set has ", k,
           " candidates, the population size is ", params_.lambda,
           " (narrow a larger ask with keep())");
-  const int n = params_.n, lambda = params_.lambda, mu = params_.mu;
+  const int n = params_.n, mu = params_.mu;
   const auto& P = params_;
   evaluations_ += k;
   ++generations_;
@@ -376,7 +376,6 @@ void Cmaes::tell(std::span<const double> values) {
   check_stop(sorted);
   genotypes_.clear();
   phenotypes_.clear();
-  (void)lambda;
 }
 
 void Cmaes::check_stop(std::span<const double> sorted) {
