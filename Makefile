@@ -32,6 +32,7 @@ bench:
 	./build/bench/filter_bench
 	./build/bench/model_bench
 	./build/bench/sim_bench
+	./build/bench/kinect_bench
 	bench/cmaes_bench.sh build out/cmaes-bench
 
 ## libFuzzer + ASan/UBSan on the PCD and PLY readers (60 s each)

@@ -3,7 +3,7 @@
 # packages are present. Runs as root (uses sudo when it is not root and sudo exists).
 #   scripts/install-deps.sh           build + tests + Python bindings + fuzzing
 #   scripts/install-deps.sh --bench   additionally the peers the benchmarks compare against
-#                                     (PCL, pagmo, python3-cmaes, Bullet)
+#                                     (PCL, pagmo, python3-cmaes, Bullet, Embree)
 set -euo pipefail
 
 packages=(
@@ -16,7 +16,7 @@ packages=(
   python3-dev pybind11-dev python3-numpy python3-pytest
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libpcl-dev libpagmo-dev python3-cmaes libbullet-dev)
+  packages+=(libpcl-dev libpagmo-dev python3-cmaes libbullet-dev libembree-dev)
 fi
 
 missing=()

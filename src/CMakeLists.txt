@@ -44,5 +44,6 @@ hemline_add_module(policy
 
 hemline_add_module(sim
   SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/cloth.cpp sim/cap_task.cpp
+          sim/render.cpp sim/kinect.cpp
   PUBLIC_DEPS hemline::core Eigen3::Eigen
-  PRIVATE_DEPS opencv::core opencv::imgproc)
+  PRIVATE_DEPS opencv::core opencv::imgproc OpenMP::OpenMP_CXX)

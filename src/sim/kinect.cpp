@@ -1,0 +1,312 @@
+#include "hemline/sim/kinect.hpp"
+
+#include <omp.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "fast_math.hpp"
+#include "hemline/core/error.hpp"
+
+namespace hemline::sim {
+namespace {
+
+using detail::fast_acos;
+using detail::floor_to_int;
+using detail::round_to_int;
+constexpr double kHalfPi = 1.5707963267948966;
+constexpr int kCos = 4096;       // cos θ table resolution
+constexpr double kZStep = 5e-4;  // depth table resolution (m), linearly interpolated
+
+double lerp_table(const std::vector<double>& t, double z) {
+  const double x = z * (1 / kZStep);
+  const int k = std::min(static_cast<int>(x), static_cast<int>(t.size()) - 2);
+  const double f = x - k;
+  return t[k] + f * (t[k + 1] - t[k]);
+}
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Standard normal quantiles at (k + ½)/N, built once by bisection on erfc; a uniform u ∈ [0, 1)
+// maps to a normal deviate by linear interpolation (tails end at ±3.9σ).
+class NormalTable {
+ public:
+  static constexpr int N = 8192;
+  NormalTable() {
+    for (int k = 0; k <= N; ++k) {
+      const double p = (std::min(k, N - 1) + 0.5) / N;
+      double lo = -8, hi = 8;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      q_[k] = 0.5 * (lo + hi);
+    }
+  }
+  double operator()(std::uint64_t bits) const {
+    const double x = static_cast<double>(bits >> 11) * (N / 9007199254740992.0);  // [0, N)
+    const int k = static_cast<int>(x);
+    const double f = x - k;
+    return q_[k] + f * (q_[k + 1] - q_[k]);
+  }
+
+ private:
+  std::array<double, N + 1> q_{};
+};
+
+const NormalTable& normal_table() {
+  static const NormalTable t;
+  return t;
+}
+
+double uniform(std::uint64_t bits) {
+  return static_cast<double>(bits >> 11) / 9007199254740992.0;
+}
+
+}  // namespace
+
+void KinectNoise::validate(const std::string& who) const {
+  for (double v : {axial_a, axial_b, axial_z0, axial_c, lateral_px, lateral_c, min_range, max_range,
+                   grazing_start_deg, grazing_max_deg, shadow_tolerance})
+    require(std::isfinite(v) && v >= 0, who, ": Kinect noise parameters must be finite and >= 0");
+  require(min_range < max_range, who, ": Kinect range [", min_range, ", ", max_range, "] is empty");
+  require(grazing_start_deg <= grazing_max_deg && grazing_max_deg <= 90, who,
+          ": grazing angles must satisfy start ", grazing_start_deg, " <= max ", grazing_max_deg,
+          " <= 90 degrees");
+}
+
+void KinectSettings::validate(const std::string& who) const {
+  intrinsics.validate(who);
+  require(std::isfinite(baseline), who, ": Kinect baseline must be finite");
+  depth_model.validate(who);
+  noise.validate(who);
+}
+
+VirtualKinect::VirtualKinect(const Pose& X_world_camera, const KinectSettings& settings)
+    : settings_(settings) {
+  settings_.validate("VirtualKinect");
+  camera_ = Camera(settings_.intrinsics, X_world_camera);
+  Eigen::Isometry3d X = X_world_camera.isometry();
+  X.translate(Eigen::Vector3d(settings_.baseline, 0, 0));
+  // The real projector's pattern covers the camera's whole view from min_range on; the projector
+  // camera is the depth camera's pixel grid widened by the largest disparity (b f / min_range).
+  Intrinsics P = settings_.intrinsics;
+  const int margin =
+      static_cast<int>(std::ceil(std::abs(settings_.baseline) * P.fx / settings_.noise.min_range)) +
+      8;
+  P.width += 2 * margin;
+  P.cx += margin;
+  projector_ = Camera(P, Pose(X_world_camera.parent(), "projector", X));
+
+  // σ_z(z, θ) = base(z) + grazing(z) · g(θ); σ_L(θ); the quantisation q(z)²/12; raw → metres.
+  const KinectNoise& n = settings_.noise;
+  for (int k = 0; k <= kCos; ++k) {
+    const double th = std::min(std::acos(static_cast<double>(k) / kCos), kHalfPi - 1e-6);
+    by_cos_lateral_.push_back(lateral_sigma_px(th));
+    by_cos_grazing_.push_back(th * th / ((kHalfPi - th) * (kHalfPi - th)));
+    by_cos_deg_.push_back(th * 180 / M_PI);
+  }
+  const int nz = static_cast<int>(std::ceil((n.max_range + 0.5) / kZStep)) + 2;
+  for (int k = 0; k < nz; ++k) {
+    const double z = std::max(k * kZStep, 1e-3);
+    by_z_base_.push_back(n.axial_a + n.axial_b * (z - n.axial_z0) * (z - n.axial_z0));
+    by_z_grazing_.push_back(n.axial_c / std::sqrt(z));
+    const double q = settings_.depth_model.quantisation_step_m(z);
+    by_z_q2_.push_back(q * q / 12);
+  }
+  const Intrinsics& Kd = settings_.intrinsics;
+  inv_ray_length_.resize(static_cast<std::size_t>(Kd.width) * Kd.height);
+  for (int v = 0; v < Kd.height; ++v)
+    for (int u = 0; u < Kd.width; ++u) {
+      const double ru = (u - Kd.cx) / Kd.fx, rv = (v - Kd.cy) / Kd.fy;
+      inv_ray_length_[static_cast<std::size_t>(v) * Kd.width + u] =
+          static_cast<float>(1 / std::sqrt(ru * ru + rv * rv + 1));
+    }
+  for (int r = 0; r < 2048; ++r)
+    raw_metres_.push_back(settings_.depth_model.raw_to_metres(static_cast<std::uint16_t>(r)));
+}
+
+Pose VirtualKinect::looking_at(const Eigen::Vector3d& target, double distance, double elevation_deg,
+                               double azimuth_deg) {
+  require(target.allFinite() && std::isfinite(distance) && distance > 0 &&
+              std::isfinite(elevation_deg) && std::abs(elevation_deg) < 90 &&
+              std::isfinite(azimuth_deg),
+          "VirtualKinect::looking_at: need a finite target, distance > 0 (got ", distance,
+          ") and |elevation| < 90 degrees (got ", elevation_deg, ")");
+  const double e = elevation_deg * M_PI / 180, a = azimuth_deg * M_PI / 180;
+  const Eigen::Vector3d eye =
+      target +
+      distance * Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d R;
+  R << x, y, z;
+  return Pose::from_rotation_translation("world", "kinect", R, eye);
+}
+
+double VirtualKinect::axial_sigma(double z, double theta) const {
+  const KinectNoise& n = settings_.noise;
+  const double t = std::min(std::abs(theta), kHalfPi - 1e-6);
+  return n.axial_a + n.axial_b * (z - n.axial_z0) * (z - n.axial_z0) +
+         n.axial_c / std::sqrt(z) * t * t / ((kHalfPi - t) * (kHalfPi - t));
+}
+
+double VirtualKinect::lateral_sigma_px(double theta) const {
+  const KinectNoise& n = settings_.noise;
+  const double t = std::min(std::abs(theta), kHalfPi - 1e-6);
+  return n.lateral_px + n.lateral_c * t / (kHalfPi - t);
+}
+
+KinectCapture VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed,
+                                     double time_s) const {
+  KinectCapture out;
+  capture(scene, seed, out, time_s);
+  return out;
+}
+
+void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, KinectCapture& out,
+                            double time_s) const {
+  const KinectNoise& nz = settings_.noise;
+  const Intrinsics& K = settings_.intrinsics;
+  const Intrinsics& PK = projector_.intrinsics();
+  const int threads =
+      settings_.threads > 0 ? settings_.threads : std::max(1, omp_get_max_threads());
+  const int W = K.width, H = K.height;
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  const float nan = std::nanf("");
+  RenderResult& r = out.truth;
+  render(scene, camera_, r, threads);
+
+  // Output buffers, reused when their sizes match.
+  if (out.shadow.size() != n) out.shadow = BinaryImage(W, H, 0);
+  if (out.raw.size() != n) out.raw = RawDepthImage(W, H, 0);
+  Frame& f = out.frame;
+  if (f.depth.size() != n) f.depth = DepthImage(W, H, nan);
+  f.color = r.color;
+  f.camera = camera_;
+  f.time_s = time_s;
+  if (f.cloud.size() != n || f.cloud.width() != W) f.cloud = OrganizedCloud(W, H);
+  if (f.cloud.rgb().size() != n) f.cloud.enable_rgb();
+  if (f.cloud.label().size() != n) f.cloud.enable_label();
+  f.cloud.clear_normal();
+  f.cloud.clear_intensity();
+
+  thread_local DepthImage pd;
+  if (nz.shadow) render_depth(scene, projector_, pd, threads);
+  const double b = settings_.baseline;
+  const NormalTable& gauss = normal_table();
+  const KinectDepthModel& dm = settings_.depth_model;
+  const double cos_max = std::cos(nz.grazing_max_deg * M_PI / 180);
+  const double cos_start = std::cos(nz.grazing_start_deg * M_PI / 180);
+  const double inv_a = 1.0 / dm.a;
+  const double ifx = 1 / K.fx, ify = 1 / K.fy;
+  const Eigen::Isometry3f X = camera_.X_world_camera().isometry().cast<float>();
+  const DepthImage& proj = pd;
+
+  // Pass 1: the projector's shadow on the exact surface.
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      std::uint8_t shadowed = 0;
+      const float z = r.depth(u, v);
+      if (nz.shadow && std::isfinite(z)) {
+        const Eigen::Vector3d p((u - K.cx) * ifx * z - b, (v - K.cy) * ify * z, z);
+        const double iz = 1 / p.z();
+        const double pu = PK.fx * p.x() * iz + PK.cx, pv = PK.fy * p.y() * iz + PK.cy;
+        bool lit = false;
+        if (p.z() > 0 && pu >= -1 && pv >= -1 && pu < PK.width && pv < PK.height) {
+          const int u0 = floor_to_int(pu), v0 = floor_to_int(pv);
+          // Lit if any of the four projector pixels around the point sees at least as far.
+          for (int dv = 0; dv <= 1 && !lit; ++dv)
+            for (int du = 0; du <= 1 && !lit; ++du) {
+              const int uu = u0 + du, vv = v0 + dv;
+              if (!proj.contains(uu, vv)) continue;
+              const float d = proj(uu, vv);
+              lit = !std::isfinite(d) || p.z() <= d * (1 + nz.shadow_tolerance);
+            }
+        }
+        shadowed = lit ? 0 : 1;
+      }
+      out.shadow(u, v) = shadowed;
+    }
+  }
+
+  // Pass 2: jitter, noise, quantisation, dropout; the raw image and the cloud.
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * W + u;
+      double z = std::numeric_limits<double>::quiet_NaN();
+      if (std::isfinite(r.depth(u, v))) {
+        const std::uint64_t key = splitmix64(seed ^ splitmix64(i));
+        const double ru = (u - K.cx) * ifx, rv = (v - K.cy) * ify;
+        const double inv_len = inv_ray_length_[i];
+        auto cos_angle = [&](int uu, int vv) {
+          const Eigen::Vector3f& nn = r.normal(uu, vv);
+          return std::min(1.0, std::abs(nn.x() * ru + nn.y() * rv + nn.z()) * inv_len);
+        };
+        int su = u, sv = v;
+        bool ok = true;
+        if (nz.enabled) {
+          const double sl = by_cos_lateral_[round_to_int(cos_angle(u, v) * kCos)];
+          su = u + round_to_int(sl * gauss(splitmix64(key + 1)));
+          sv = v + round_to_int(sl * gauss(splitmix64(key + 2)));
+          ok = r.depth.contains(su, sv) && std::isfinite(r.depth(su, sv));
+        }
+        if (ok && !out.shadow(su, sv)) {
+          const double c = cos_angle(su, sv);
+          double zz = r.depth(su, sv);
+          ok = c >= cos_max;
+          if (ok && nz.enabled) {
+            const int kc = round_to_int(c * kCos);
+            if (c < cos_start && nz.grazing_max_deg > nz.grazing_start_deg) {
+              const double p = (by_cos_deg_[kc] - nz.grazing_start_deg) /
+                               (nz.grazing_max_deg - nz.grazing_start_deg);
+              ok = uniform(splitmix64(key + 3)) >= p;
+            }
+            if (ok && zz < nz.max_range + 0.4) {
+              double s =
+                  lerp_table(by_z_base_, zz) + lerp_table(by_z_grazing_, zz) * by_cos_grazing_[kc];
+              if (nz.quantise) s = std::sqrt(std::max(0.0, s * s - lerp_table(by_z_q2_, zz)));
+              zz += s * gauss(splitmix64(key + 4));
+            }
+          }
+          if (ok && zz >= nz.min_range && zz <= nz.max_range) z = zz;
+        }
+      }
+      // KinectDepthModel::metres_to_raw / raw_to_metres, inlined.
+      std::uint16_t raw = dm.invalid_raw;
+      if (z > 0) {
+        const double x = (1.0 / z - dm.b) * inv_a;
+        if (x >= -0.5 && x < 2047.5) {
+          const int rr = round_to_int(x);
+          if (dm.a * rr + dm.b > 0) raw = static_cast<std::uint16_t>(rr);
+        }
+      }
+      if (raw == dm.invalid_raw) {
+        z = std::numeric_limits<double>::quiet_NaN();  // not representable by the sensor
+      } else if (nz.quantise) {
+        z = raw_metres_[raw];
+      }
+      out.raw.data()[i] = raw;
+      f.depth.data()[i] = static_cast<float>(z);
+      f.cloud.xyz()[i] =
+          std::isfinite(z)
+              ? Eigen::Vector3f(X * Eigen::Vector3f(static_cast<float>((u - K.cx) * ifx * z),
+                                                    static_cast<float>((v - K.cy) * ify * z),
+                                                    static_cast<float>(z)))
+              : Eigen::Vector3f::Constant(nan);
+      f.cloud.rgb()[i] = r.color.data()[i];
+      f.cloud.label()[i] = r.object_id.data()[i];
+    }
+  }
+}
+
+}  // namespace hemline::sim
