@@ -25,7 +25,7 @@ foreach(t pcd_test ply_test obj_test image_io_test camera_json_test rgbd_test se
   hemline_add_test(io ${t})
 endforeach()
 hemline_add_test(vision plane_test)
-foreach(t primitive_test config_test filter_test robot_test tabletop_test)
+foreach(t primitive_test config_test filter_test robot_test tabletop_test ik_test)
   hemline_add_test(filter ${t})
 endforeach()
 hemline_add_test(topology curves_test)

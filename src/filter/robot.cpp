@@ -2,13 +2,19 @@
 
 #include <urdf_parser/urdf_parser.h>
 #include <kdl/frames.hpp>
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/tree.hpp>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <pugixml.hpp>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -315,6 +321,146 @@ std::vector<Primitive> RobotModel::collision_primitives(
   for (const auto& c : impl_->collisions)
     out.push_back(Primitive{c.type, poses.at(c.link) * c.X_link_geom, c.extents, c.description});
   return out;
+}
+
+void IkOptions::validate(const std::string& who) const {
+  require(std::isfinite(position_tolerance) && position_tolerance > 0 &&
+              std::isfinite(angle_tolerance) && angle_tolerance > 0,
+          who, ": IK tolerances must be > 0");
+  require(max_iterations > 0 && restarts >= 0, who, ": IK needs max_iterations > 0 (got ",
+          max_iterations, ") and restarts >= 0 (got ", restarts, ")");
+}
+
+std::vector<std::string> RobotModel::chain_joints(const std::string& link) const {
+  const Impl& I = *impl_;
+  KDL::Chain chain;
+  if (!I.tree.getChain(I.root, link, chain)) {
+    std::string links;
+    for (const auto& l : I.links) links += (links.empty() ? "" : ", ") + l;
+    fail(I.source, ": no link '", link, "'; its links: ", links);
+  }
+  std::vector<std::string> out;
+  for (const auto& seg : chain.segments)
+    if (seg.getJoint().getType() != KDL::Joint::Fixed) out.push_back(seg.getJoint().getName());
+  return out;
+}
+
+Eigen::Isometry3d RobotModel::link_pose(const JointPositions& q, const std::string& link,
+                                        const Eigen::Isometry3d& X_world_root) const {
+  chain_joints(link);  // checks the link
+  return link_poses(q, X_world_root).at(link);
+}
+
+IkResult RobotModel::solve_ik(const std::string& link, const Eigen::Isometry3d& X_world_link,
+                              const JointPositions& seed, const IkOptions& opt,
+                              const Eigen::Isometry3d& X_world_root) const {
+  const Impl& I = *impl_;
+  opt.validate(I.source + ": solve_ik");
+  require(X_world_link.matrix().allFinite(), I.source, ": IK target for '", link,
+          "' is not finite");
+  const Eigen::Matrix3d Rt = X_world_link.linear();
+  require((Rt.transpose() * Rt - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+              Rt.determinant() > 0,
+          I.source, ": IK target rotation for '", link, "' is not a rotation");
+  const std::vector<std::string> names = chain_joints(link);
+  link_poses(seed, X_world_root);  // validates the seed (all joints, limits)
+  KDL::Chain chain;
+  I.tree.getChain(I.root, link, chain);
+  const int n = static_cast<int>(chain.getNrOfJoints());
+  std::vector<double> lo(n), hi(n);
+  for (int k = 0; k < n; ++k) {
+    const JointInfo& j = I.joints[I.joint_index.at(names[k])];
+    lo[k] = j.lower;
+    hi[k] = j.upper;
+  }
+  // The target in the root frame.
+  const Eigen::Isometry3d T = X_world_root.inverse() * X_world_link;
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::ChainJntToJacSolver jac(chain);
+  constexpr double w_rot = 0.2;  // m per rad
+  auto error = [&](const KDL::JntArray& q, Eigen::Matrix<double, 6, 1>& e) {
+    KDL::Frame F;
+    fk.JntToCart(q, F);
+    const Eigen::Isometry3d X = to_eigen(F);
+    e.head<3>() = T.translation() - X.translation();
+    const Eigen::AngleAxisd aa(T.linear() * X.linear().transpose());
+    e.tail<3>() = aa.angle() * aa.axis();
+  };
+  auto cost = [&](const Eigen::Matrix<double, 6, 1>& e) {
+    return e.head<3>().squaredNorm() + w_rot * w_rot * e.tail<3>().squaredNorm();
+  };
+  std::mt19937_64 rng(opt.seed);
+  IkResult best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  KDL::JntArray best_q(n);
+  int iterations = 0;
+  for (int attempt = 0; attempt <= opt.restarts; ++attempt) {
+    KDL::JntArray q(n);
+    for (int k = 0; k < n; ++k) {
+      if (attempt == 0) {
+        q(k) = seed.at(names[k]);
+      } else {
+        q(k) = std::uniform_real_distribution<double>(lo[k], hi[k])(rng);
+      }
+    }
+    Eigen::Matrix<double, 6, 1> e;
+    error(q, e);
+    double c = cost(e), lambda = 1e-2;
+    bool done = false;
+    for (int it = 0; it < opt.max_iterations; ++it, ++iterations) {
+      if (e.head<3>().norm() < opt.position_tolerance && e.tail<3>().norm() < opt.angle_tolerance) {
+        done = true;
+        break;
+      }
+      KDL::Jacobian J(n);
+      jac.JntToJac(q, J);
+      Eigen::MatrixXd Jw = J.data;  // 6 × n, reference point at the tip, root frame
+      Jw.bottomRows<3>() *= w_rot;
+      Eigen::Matrix<double, 6, 1> ew = e;
+      ew.tail<3>() *= w_rot;
+      bool improved = false;
+      for (int tries = 0; tries < 8 && !improved; ++tries) {
+        const Eigen::Matrix<double, 6, 6> A =
+            Jw * Jw.transpose() + lambda * Eigen::Matrix<double, 6, 6>::Identity();
+        Eigen::VectorXd dq = Jw.transpose() * A.ldlt().solve(ew);
+        const double m = dq.cwiseAbs().maxCoeff();
+        if (m > 0.3) dq *= 0.3 / m;
+        KDL::JntArray qn(n);
+        for (int k = 0; k < n; ++k) qn(k) = std::clamp(q(k) + dq(k), lo[k], hi[k]);
+        Eigen::Matrix<double, 6, 1> en;
+        error(qn, en);
+        const double cn = cost(en);
+        if (cn < c) {
+          q = qn;
+          e = en;
+          c = cn;
+          lambda = std::max(lambda * 0.3, 1e-9);
+          improved = true;
+        } else {
+          lambda *= 10;
+        }
+      }
+      if (!improved) break;  // a local minimum (often a joint limit)
+    }
+    if (c < best_cost) {
+      best_cost = c;
+      best_q = q;
+      best.position_error = e.head<3>().norm();
+      best.angle_error = e.tail<3>().norm();
+    }
+    if (done) break;
+  }
+  best.iterations = iterations;
+  best.reached =
+      best.position_error < opt.position_tolerance && best.angle_error < opt.angle_tolerance;
+  best.q = seed;
+  for (int k = 0; k < n; ++k) best.q[names[k]] = best_q(k);
+  if (!best.reached)
+    best.message = to_message(I.source, ": '", link,
+                              "' cannot reach the pose within the joint limits: best ",
+                              best.position_error * 1000, " mm, ", best.angle_error * 180 / M_PI,
+                              " deg off after ", opt.restarts + 1, " attempts");
+  return best;
 }
 
 JointPositions read_joint_positions(const std::filesystem::path& path, const RobotModel& model) {

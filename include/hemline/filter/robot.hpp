@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,26 @@ using JointPositions = std::map<std::string, double>;
 struct JointInfo {
   std::string name;
   double lower = 0, upper = 0;  ///< radians (or metres for prismatic joints)
+};
+
+/// Inverse kinematics settings (RobotModel::solve_ik).
+struct IkOptions {
+  double position_tolerance = 2e-4;  ///< m
+  double angle_tolerance = 2e-3;     ///< rad
+  int max_iterations = 200;          ///< per attempt
+  int restarts = 10;                 ///< further attempts from random configurations
+  std::uint64_t seed = 1;            ///< for the random restarts
+  /// @throws InvalidArgument for non-positive tolerances or iterations, restarts < 0.
+  void validate(const std::string& who) const;
+};
+
+struct IkResult {
+  bool reached = false;    ///< both errors within tolerance
+  JointPositions q;        ///< the seed with the chain's joints replaced (the best found)
+  double position_error = 0;  ///< m
+  double angle_error = 0;     ///< rad
+  int iterations = 0;         ///< over all attempts
+  std::string message;        ///< why it was not reached (empty when reached)
 };
 
 class RobotModel {
@@ -57,6 +78,24 @@ class RobotModel {
       const Eigen::Isometry3d& X_world_root = Eigen::Isometry3d::Identity()) const;
   /// All movable joints at 0 (clamped into their limits).
   JointPositions zero_positions() const;
+
+  /// The movable joints on the path from the root to `link`, root first.
+  /// @throws InvalidArgument for an unknown link (listing the links).
+  std::vector<std::string> chain_joints(const std::string& link) const;
+  /// One link's pose in the world (same checks as link_poses).
+  Eigen::Isometry3d link_pose(const JointPositions& q, const std::string& link,
+                              const Eigen::Isometry3d& X_world_root =
+                                  Eigen::Isometry3d::Identity()) const;
+  /// Joint positions that put `link` at `X_world_link`, moving only the joints of its chain and
+  /// staying within their limits: Levenberg–Marquardt damped least squares on the 6-D pose error
+  /// (rotation weighted by 0.2 m/rad), joints projected onto their limits after every step, first
+  /// from `seed`, then from `restarts` random configurations. Not reaching the pose is a result
+  /// (reached = false, message says by how much), not an error.
+  /// @throws InvalidArgument for an unknown link, a non-finite or non-rigid target, or an invalid
+  ///   seed (as link_poses).
+  IkResult solve_ik(const std::string& link, const Eigen::Isometry3d& X_world_link,
+                    const JointPositions& seed, const IkOptions& options = {},
+                    const Eigen::Isometry3d& X_world_root = Eigen::Isometry3d::Identity()) const;
 
  private:
   RobotModel();
