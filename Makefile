@@ -15,9 +15,13 @@ build: deps
 	@cmake --preset $(PRESET) >/dev/null
 	@cmake --build --preset $(PRESET)
 
-## Main job on a built-in default: a real Kinect scene (or a generated one) → summary + out/*.png
+## Main job on a built-in default: a real Kinect scene (or a generated one) → summary + out/*.png,
+## then the simulated workcell: a knit cap dropped on the table and picked up by one hand, recorded
+## by the virtual Kinect → out/sim-record (sequence + previews)
 demo: build
 	./$(BUILD_DIR)/apps/hemline/hemline demo --out out
+	rm -rf out/sim-record
+	./$(BUILD_DIR)/apps/hemline/hemline sim record --out out/sim-record --fps 5
 
 ## Whole test suite: C++ (GoogleTest) and Python (pytest, CLI) through CTest
 test: build

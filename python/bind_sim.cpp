@@ -4,6 +4,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <cstring>
 
 #include "convert.hpp"
 #include "hemline/core/error.hpp"
@@ -11,6 +12,8 @@
 #include "hemline/sim/cloth.hpp"
 #include "hemline/sim/garment.hpp"
 #include "hemline/sim/mesh_topology.hpp"
+#include "hemline/sim/script.hpp"
+#include "hemline/sim/workcell.hpp"
 
 using namespace hemline;
 
@@ -40,9 +43,128 @@ Eigen::Isometry3d at(const Eigen::Vector3d& p) {
   return T;
 }
 
+template <class T, class S = T>
+py::array_t<S> image_array(const Image<T>& im, int channels = 1) {
+  std::vector<py::ssize_t> shape{im.height(), im.width()};
+  if (channels > 1) shape.push_back(channels);
+  py::array_t<S> a(shape);
+  std::memcpy(a.mutable_data(), im.data(), im.size() * sizeof(T));
+  return a;
+}
+
+py::dict capture_dict(const sim::KinectCapture& c) {
+  py::dict d;
+  d["frame"] = c.frame;
+  d["depth"] = image_array(c.frame.depth);
+  d["color"] = image_array<Rgb8, std::uint8_t>(c.frame.color, 3);
+  d["raw"] = image_array(c.raw);
+  d["ideal_depth"] = image_array(c.truth.depth);
+  d["object_id"] = image_array(c.truth.object_id);
+  d["element_id"] = image_array(c.truth.element_id);
+  d["part_id"] = image_array(c.truth.part_id);
+  d["shadow"] = image_array(c.shadow);
+  return d;
+}
+
+sim::SceneDescription scene_from(const std::string& scene) {
+  return scene.empty() ? sim::default_scene() : sim::read_scene(scene);
+}
+
 }  // namespace
 
 void bind_sim(py::module_& m) {
+  py::class_<sim::Workcell>(m, "Workcell",
+                            "The simulated workcell: table, objects, candy, garments, the "
+                            "bimanual robot and the virtual Kinect v1")
+      .def(py::init([](const std::string& scene, std::uint64_t seed) {
+             return std::make_unique<sim::Workcell>(scene_from(scene), seed);
+           }),
+           py::arg("scene") = "", py::arg("seed") = 0,
+           "scene: a scene JSON file, or empty for the built-in scene")
+      .def("reset", &sim::Workcell::reset, py::arg("seed"))
+      .def("step", &sim::Workcell::step, py::arg("dt"))
+      .def("settle_motions", &sim::Workcell::settle_motions, py::arg("max_s") = 30.0)
+      .def_property_readonly("time", &sim::Workcell::time)
+      .def_property_readonly("object_names", &sim::Workcell::object_names)
+      .def("state_json", &sim::Workcell::state_json)
+      .def(
+          "capture",
+          [](const sim::Workcell& w, std::uint64_t seed) {
+            sim::KinectCapture c;
+            w.capture(seed, c);
+            return capture_dict(c);
+          },
+          py::arg("seed") = 0,
+          "A Kinect frame: {frame, depth, color, raw, ideal_depth, object_id, element_id, "
+          "part_id, shadow}")
+      .def_property_readonly("camera", [](const sim::Workcell& w) { return w.kinect().camera(); })
+      .def(
+          "garment_point",
+          [](const sim::Workcell& w, const std::string& g, const std::string& o) {
+            return w.garment_point(g, o);
+          },
+          py::arg("garment"), py::arg("opening") = "")
+      .def(
+          "garment_positions",
+          [](const sim::Workcell& w, const std::string& g) {
+            return points(w.garment(g).cloth->positions());
+          },
+          py::arg("garment"))
+      .def(
+          "move_hand",
+          [](sim::Workcell& w, const std::string& hand, const Eigen::Vector3d& p,
+             const Eigen::Vector3d& approach, const Eigen::Vector3d& orientation, double dur) {
+            const MotionResult r =
+                w.robot().move_hand(parse_hand(hand), grasp_pose(p, approach, orientation), dur);
+            return py::make_tuple(r.accepted, r.message);
+          },
+          py::arg("hand"), py::arg("position"), py::arg("approach") = Eigen::Vector3d(0, 0, -1),
+          py::arg("orientation") = Eigen::Vector3d(1, 0, 0), py::arg("duration") = 1.0,
+          "Start a straight-line hand motion; returns (accepted, message)")
+      .def(
+          "hand_moving",
+          [](const sim::Workcell& w, const std::string& hand) {
+            return w.robot().hand_moving(parse_hand(hand));
+          },
+          py::arg("hand"))
+      .def(
+          "set_posture",
+          [](sim::Workcell& w, const std::string& hand, const std::string& posture) {
+            w.robot().set_posture(parse_hand(hand), parse_posture(posture));
+          },
+          py::arg("hand"), py::arg("posture"), "pre_grasp, grasp or post_grasp")
+      .def(
+          "hand_pose",
+          [](const sim::Workcell& w, const std::string& hand) {
+            return Eigen::Matrix4d(w.robot().hand_pose(parse_hand(hand)).matrix());
+          },
+          py::arg("hand"))
+      .def("joint_state", [](const sim::Workcell& w) { return w.robot().joint_state(); });
+
+  m.def(
+      "record_sequence",
+      [](const std::string& out, const std::string& scene, const std::string& script, double fps,
+         std::uint64_t seed, bool resume, int preview_every) {
+        sim::Workcell cell(scene_from(scene), seed);
+        sim::Script sc = script.empty() ? sim::default_pickup_script() : sim::read_script(script);
+        if (fps > 0) sc.fps = fps;
+        sim::RecordOptions o;
+        o.seed = seed;
+        o.resume = resume;
+        o.preview_every = preview_every;
+        const sim::RecordSummary r = sim::record_sequence(cell, sc, out, o);
+        py::dict d;
+        d["frames"] = r.frames;
+        d["resumed"] = r.resumed;
+        d["sim_time"] = r.sim_time;
+        d["events"] = r.events;
+        d["final_state_json"] = r.final_state_json;
+        return d;
+      },
+      py::arg("out"), py::arg("scene") = "", py::arg("script") = "", py::arg("fps") = 0.0,
+      py::arg("seed") = 0, py::arg("resume") = false, py::arg("preview_every") = 10,
+      "Run a scripted episode (default: pick up the knit cap) and record it (hemline sim record)");
+
   m.def(
       "make_garment",
       [](const std::string& kind, double spacing, const std::map<std::string, double>& dims) {

@@ -1,5 +1,6 @@
 hemline_add_module(core
   SOURCES core/cloud.cpp core/pose.cpp core/camera.cpp core/frame.cpp core/mesh.cpp core/synthetic.cpp
+          core/robot.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 hemline_add_module(io
@@ -44,6 +45,9 @@ hemline_add_module(policy
 
 hemline_add_module(sim
   SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/cloth.cpp sim/cap_task.cpp
-          sim/render.cpp sim/kinect.cpp
-  PUBLIC_DEPS hemline::core Eigen3::Eigen
-  PRIVATE_DEPS opencv::core opencv::imgproc OpenMP::OpenMP_CXX)
+          sim/render.cpp sim/kinect.cpp sim/robot.cpp sim/scene.cpp sim/workcell.cpp
+          sim/script.cpp
+  PUBLIC_DEPS hemline::core hemline::filter Eigen3::Eigen
+  PRIVATE_DEPS hemline::io opencv::core opencv::imgproc OpenMP::OpenMP_CXX
+               nlohmann_json::nlohmann_json)
+target_compile_definitions(hemline_sim PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

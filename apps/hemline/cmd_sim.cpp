@@ -3,6 +3,7 @@
 // with the numbers (openings with their ground-truth loops, max strain, timing).
 #include <chrono>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -15,6 +16,8 @@
 #include "hemline/sim/cap_task.hpp"
 #include "hemline/sim/cloth.hpp"
 #include "hemline/sim/garment.hpp"
+#include "hemline/sim/script.hpp"
+#include "hemline/sim/workcell.hpp"
 
 namespace hemline::cli {
 
@@ -135,10 +138,48 @@ void run_drop(const DropOptions& o) {
             << "; wrote " << (dir / (o.garment + ".{ply,obj,png,json}")).string() << "\n";
 }
 
+struct RecordCliOptions {
+  std::string scene, script, out = "out/sim-record";
+  double fps = 0;
+  std::uint64_t seed = 0;
+  bool resume = false;
+  int preview_every = 10;
+};
+
+void run_record(const RecordCliOptions& o) {
+  const sim::SceneDescription scene =
+      o.scene.empty() ? sim::default_scene() : sim::read_scene(o.scene);
+  sim::Script script = o.script.empty() ? sim::default_pickup_script() : sim::read_script(o.script);
+  if (o.fps != 0) {
+    require(o.fps > 0 && o.fps <= 60, "--fps ", o.fps, " must lie in (0, 60]");
+    script.fps = o.fps;
+  }
+  sim::Workcell cell(scene, o.seed);
+  sim::RecordOptions ro;
+  ro.seed = o.seed;
+  ro.resume = o.resume;
+  ro.preview_every = o.preview_every;
+  const auto t0 = std::chrono::steady_clock::now();
+  ro.progress = [&](int frames, double t, double total) {
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cerr << "\rrecord: frame " << frames << ", " << std::fixed << std::setprecision(2) << t
+              << " / ~" << total << " s simulated, " << wall << " s wall" << std::flush;
+  };
+  const sim::RecordSummary s = sim::record_sequence(cell, script, o.out, ro);
+  std::cerr << "\n";
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const auto& e : s.events) std::cerr << "record: " << e << "\n";
+  std::cout << "recorded " << s.frames << " frames (" << s.resumed << " already present) of "
+            << s.sim_time << " s simulated in " << wall << " s to " << o.out
+            << " (sequence.json, record.json, *_preview.png)\n";
+}
+
 }  // namespace
 
 void add_sim(CLI::App& app) {
-  auto* sim = app.add_subcommand("sim", "The simulated workcell: cloth physics (XPBD)");
+  auto* sim = app.add_subcommand(
+      "sim", "The simulated workcell: cloth physics (XPBD), robot, virtual Kinect");
   sim->require_subcommand(1);
   auto* drop = sim->add_subcommand("drop", "Drop a generated garment onto the table");
   auto o = std::make_shared<DropOptions>();
@@ -173,6 +214,22 @@ void add_sim(CLI::App& app) {
     std::cout << j.dump() << "\n";
     if (!json_out->empty()) std::ofstream(*json_out) << j.dump(2) << "\n";
   });
+
+  auto* rec = sim->add_subcommand(
+      "record",
+      "Run a scripted workcell episode and record it with the virtual Kinect (sequence format)");
+  auto ro = std::make_shared<RecordCliOptions>();
+  rec->add_option("scene", ro->scene, "Scene JSON (default: the built-in workcell scene)");
+  rec->add_option("--script", ro->script,
+                  "Actions JSON (default: the left hand picks the knit cap up by its rim)");
+  rec->add_option("--out", ro->out, "Output directory (default out/sim-record)");
+  rec->add_option("--fps", ro->fps, "Frames per second (default: the script's, else 10)");
+  rec->add_option("--seed", ro->seed, "Scene and noise seed (default 0)");
+  rec->add_option("--preview-every", ro->preview_every,
+                  "Write a preview PNG every n frames (default 10, 0 = none)");
+  rec->add_flag("--resume", ro->resume,
+                "Continue an interrupted recording (re-simulates, writes the missing frames)");
+  rec->callback([ro] { run_record(*ro); });
 }
 
 }  // namespace hemline::cli

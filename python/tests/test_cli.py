@@ -144,3 +144,19 @@ def test_sim_drop_writes_mesh_picture_and_openings(tmp_path):
     assert j["max_strain"] < 0.15
     bad = run("sim", "drop", "--garment", "hat", "--out", tmp_path, check=False)
     assert bad.returncode != 0 and "knit_cap" in bad.stderr
+
+
+def test_sim_record_writes_a_sequence_that_info_reads(tmp_path):
+    out = tmp_path / "rec"
+    p = run("sim", "record", "--out", out, "--fps", 2, "--preview-every", 4)
+    assert "recorded" in p.stdout and "record: frame" in p.stderr  # progress on the terminal
+    info = json.loads(run("info", out, "--json").stdout)
+    assert info["frames"] >= 12
+    assert (out / "000000_preview.png").exists() and (out / "record.json").exists()
+    # An existing recording is not overwritten; --resume continues it.
+    p = run("sim", "record", "--out", out, "--fps", 2, check=False)
+    assert p.returncode != 0 and "resume" in p.stderr
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"objects": [{"type": "teapot"}]}')
+    p = run("sim", "record", bad, "--out", tmp_path / "x", check=False)
+    assert p.returncode != 0 and "teapot" in p.stderr

@@ -1,3 +1,5 @@
+import json
+
 import numpy as np
 import pytest
 
@@ -41,3 +43,40 @@ def test_cloth_scene_steps_and_grasps():
 def test_cap_on_head_outcomes():
     assert hemline.run_cap_on_head()["outcome"] == "success"
     assert hemline.run_cap_on_head(grip=0.05)["outcome"] == "early_failure"
+
+
+def test_workcell_kinect_robot_and_ground_truth():
+    w = hemline.Workcell()
+    assert w.object_names[:4] == ["nothing", "table", "floor", "robot"]
+    c = w.capture(seed=3)
+    assert c["depth"].shape == (480, 640) and c["color"].shape == (480, 640, 3)
+    assert c["raw"].dtype == np.uint16 and c["raw"].max() == 2047  # some pixels have no data
+    valid = np.isfinite(c["depth"])
+    assert (c["raw"][~valid] == 2047).all()
+    cap = w.object_names.index("cap")
+    assert (c["object_id"] == cap).sum() > 2000
+    assert c["shadow"].sum() > 0
+    accepted, message = w.move_hand("left", [3.0, 0.0, 0.0])
+    assert not accepted and "cannot reach" in message
+    rim = w.garment_point("cap", "rim")
+    accepted, message = w.move_hand("left", rim + np.array([0, 0, 0.1]), orientation=[0, 1, 0], duration=0.5)
+    assert accepted, message
+    w.settle_motions()
+    assert np.allclose(w.hand_pose("left")[:3, 3], rim + [0, 0, 0.1], atol=1e-3)
+    with pytest.raises(hemline.InvalidArgument, match="allowed: left, right"):
+        w.set_posture("middle", "grasp")
+
+
+def test_recorded_cap_pickup_loads_back(tmp_path):
+    out = tmp_path / "rec"
+    s = hemline.record_sequence(str(out), fps=3, preview_every=0)
+    assert s["frames"] >= 18 and s["events"] == []
+    seq = hemline.SequenceReader(str(out))
+    assert len(seq) == s["frames"]
+    last = seq[len(seq) - 1]
+    meta = json.loads(seq.meta_json(len(seq) - 1))
+    assert meta["hands"]["left"]["posture"] == "post_grasp"
+    assert meta["hands"]["left"]["grasps"][0]["active"]
+    rim = [o for o in meta["garments"][0]["openings"] if o["name"] == "rim"][0]
+    assert rim["centroid"][2] > 0.25  # lifted by one hand
+    assert last.cloud.xyz.shape == (480, 640, 3) or last.cloud.xyz.shape[0] == 480 * 640

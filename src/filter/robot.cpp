@@ -1,10 +1,10 @@
 #include "hemline/filter/robot.hpp"
 
 #include <urdf_parser/urdf_parser.h>
-#include <kdl/frames.hpp>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/frames.hpp>
 #include <kdl/tree.hpp>
 
 #include <Eigen/Cholesky>
@@ -456,10 +456,10 @@ IkResult RobotModel::solve_ik(const std::string& link, const Eigen::Isometry3d& 
   best.q = seed;
   for (int k = 0; k < n; ++k) best.q[names[k]] = best_q(k);
   if (!best.reached)
-    best.message = to_message(I.source, ": '", link,
-                              "' cannot reach the pose within the joint limits: best ",
-                              best.position_error * 1000, " mm, ", best.angle_error * 180 / M_PI,
-                              " deg off after ", opt.restarts + 1, " attempts");
+    best.message =
+        to_message(I.source, ": '", link, "' cannot reach the pose within the joint limits: best ",
+                   best.position_error * 1000, " mm, ", best.angle_error * 180 / M_PI,
+                   " deg off after ", opt.restarts + 1, " attempts");
   return best;
 }
 

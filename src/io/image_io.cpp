@@ -57,6 +57,34 @@ void write_depth_png(const std::filesystem::path& path, const DepthImage& depth,
   require(cv::imwrite(path.string(), m), path.string(), ": cannot write PNG");
 }
 
+void write_label_png(const std::filesystem::path& path, const LabelImage& labels) {
+  require(!labels.empty(), "write_label_png: label image is empty");
+  cv::Mat m(labels.height(), labels.width(), CV_16UC1);
+  for (int v = 0; v < labels.height(); ++v) {
+    auto* row = m.ptr<std::uint16_t>(v);
+    for (int u = 0; u < labels.width(); ++u) {
+      const std::uint32_t l = labels(u, v);
+      require(l <= 65535, "write_label_png: label ", l, " at pixel (", u, ", ", v,
+              ") does not fit in 16 bits");
+      row[u] = static_cast<std::uint16_t>(l);
+    }
+  }
+  require(cv::imwrite(path.string(), m), path.string(), ": cannot write PNG");
+}
+
+LabelImage read_label_png(const std::filesystem::path& path) {
+  check_readable(path);
+  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  require(!m.empty(), path.string(), ": cannot decode the image (corrupt or unsupported format)");
+  require(m.type() == CV_16UC1, path.string(), ": label PNG must be 16-bit single-channel");
+  LabelImage out(m.cols, m.rows, 0);
+  for (int v = 0; v < m.rows; ++v) {
+    const auto* row = m.ptr<std::uint16_t>(v);
+    for (int u = 0; u < m.cols; ++u) out(u, v) = row[u];
+  }
+  return out;
+}
+
 ColorImage read_color_image(const std::filesystem::path& path) {
   check_readable(path);
   const cv::Mat m = cv::imread(path.string(), cv::IMREAD_COLOR);  // 8-bit BGR

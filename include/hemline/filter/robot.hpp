@@ -10,10 +10,10 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -40,8 +40,8 @@ struct IkOptions {
 };
 
 struct IkResult {
-  bool reached = false;    ///< both errors within tolerance
-  JointPositions q;        ///< the seed with the chain's joints replaced (the best found)
+  bool reached = false;       ///< both errors within tolerance
+  JointPositions q;           ///< the seed with the chain's joints replaced (the best found)
   double position_error = 0;  ///< m
   double angle_error = 0;     ///< rad
   int iterations = 0;         ///< over all attempts
@@ -83,9 +83,9 @@ class RobotModel {
   /// @throws InvalidArgument for an unknown link (listing the links).
   std::vector<std::string> chain_joints(const std::string& link) const;
   /// One link's pose in the world (same checks as link_poses).
-  Eigen::Isometry3d link_pose(const JointPositions& q, const std::string& link,
-                              const Eigen::Isometry3d& X_world_root =
-                                  Eigen::Isometry3d::Identity()) const;
+  Eigen::Isometry3d link_pose(
+      const JointPositions& q, const std::string& link,
+      const Eigen::Isometry3d& X_world_root = Eigen::Isometry3d::Identity()) const;
   /// Joint positions that put `link` at `X_world_link`, moving only the joints of its chain and
   /// staying within their limits: Levenberg–Marquardt damped least squares on the 6-D pose error
   /// (rotation weighted by 0.2 m/rad), joints projected onto their limits after every step, first

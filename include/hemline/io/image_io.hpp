@@ -20,6 +20,10 @@ DepthImage read_depth_png(const std::filesystem::path& path, double metres_per_u
 /// @throws InvalidArgument if a depth does not fit in 1..65535 units.
 void write_depth_png(const std::filesystem::path& path, const DepthImage& depth,
                      double metres_per_unit);
+/// Label images (ground-truth ids) as 16-bit single-channel PNG.
+/// @throws InvalidArgument if a label exceeds 65535 (write) or the PNG is not 16-bit (read).
+void write_label_png(const std::filesystem::path& path, const LabelImage& labels);
+LabelImage read_label_png(const std::filesystem::path& path);
 /// Reads an 8-bit grey, RGB or RGBA PNG/JPEG as RGB (alpha dropped).
 ColorImage read_color_image(const std::filesystem::path& path);
 void write_color_png(const std::filesystem::path& path, const ColorImage& image);

@@ -1,0 +1,79 @@
+// The simulated robot: the bimanual URDF (data/robot/bimanual.urdf, shared with the filter's
+// self-filter) driven to commanded hand poses by inverse kinematics within the joint limits.
+// Motions follow a straight line in Cartesian space (smoothstep in time), solved by IK every
+// control step from the previous joint positions; a goal the arm cannot reach is refused before
+// the arm moves, and a path the arm cannot follow stops where it could not go on (motion_error).
+// Finger joints follow the hand posture (fractions of each finger joint's range, below).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <filesystem>
+#include <string>
+
+#include "hemline/core/robot.hpp"
+#include "hemline/filter/robot.hpp"
+
+namespace hemline::sim {
+
+/// Finger flexion per posture as a fraction of each joint's range (thumb, fore, middle, ring,
+/// little finger).
+struct PostureTable {
+  std::array<double, 5> pre_grasp{0.15, 0.10, 0.10, 0.85, 0.85};
+  std::array<double, 5> grasp{0.55, 0.50, 0.50, 0.85, 0.85};
+  std::array<double, 5> post_grasp{0.55, 0.50, 0.50, 0.0, 0.0};
+};
+
+class SimRobot final : public Robot {
+ public:
+  /// `urdf` with "<p>h_tool" links for p = l (left), r (right) and the finger joints
+  /// "<p>h_{th,ff,mf,rf,lf}_j<k>". The arms start at the joint positions `start` (missing joints
+  /// at 0 clamped into their limits). @throws InvalidArgument for a URDF without those links or
+  /// invalid start positions.
+  SimRobot(filter::RobotModel model, const Eigen::Isometry3d& X_world_base,
+           const JointState& start = {});
+  static SimRobot from_urdf_file(const std::filesystem::path& urdf,
+                                 const Eigen::Isometry3d& X_world_base,
+                                 const JointState& start = {});
+
+  MotionResult move_hand(Hand hand, const Eigen::Isometry3d& X_world_hand,
+                         double duration_s) override;
+  bool hand_moving(Hand hand) const override;
+  std::string motion_error(Hand hand) const override;
+  void set_posture(Hand hand, HandPosture posture) override;
+  HandPosture posture(Hand hand) const override;
+  Eigen::Isometry3d hand_pose(Hand hand) const override;
+  JointState joint_state() const override { return q_; }
+
+  /// Advances the motions by dt seconds. @throws InvalidArgument if dt ≤ 0 or not finite.
+  void advance(double dt);
+  /// Puts the arm at `q` at once (e.g. a home posture; limits checked).
+  void set_joint_state(const JointState& q);
+  /// Moves the arm to a hand pose at once (IK with restarts). Returns the IK outcome; on failure
+  /// the arm stays.
+  filter::IkResult place_hand(Hand hand, const Eigen::Isometry3d& X_world_hand);
+
+  const filter::RobotModel& model() const { return model_; }
+  const Eigen::Isometry3d& base() const { return base_; }
+  std::string tool_link(Hand hand) const;
+  /// Collision primitives of all links at the current joint state (for rendering and the filter).
+  std::vector<filter::Primitive> collision_primitives() const;
+  PostureTable& postures() { return postures_; }
+
+ private:
+  struct Motion {
+    bool active = false;
+    Eigen::Isometry3d from, to;
+    double duration = 0, elapsed = 0;
+    std::string error;
+  };
+  void apply_posture(Hand hand);
+  filter::RobotModel model_;
+  Eigen::Isometry3d base_;
+  JointState q_;
+  std::array<Motion, 2> motion_;
+  std::array<HandPosture, 2> posture_{HandPosture::PreGrasp, HandPosture::PreGrasp};
+  PostureTable postures_;
+};
+
+}  // namespace hemline::sim

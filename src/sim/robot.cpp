@@ -1,0 +1,136 @@
+#include "hemline/sim/robot.hpp"
+
+#include <cmath>
+
+#include "hemline/core/error.hpp"
+
+namespace hemline::sim {
+namespace {
+
+int side(Hand h) {
+  return h == Hand::Left ? 0 : 1;
+}
+const char* prefix(Hand h) {
+  return h == Hand::Left ? "l" : "r";
+}
+constexpr const char* kFingers[5] = {"th", "ff", "mf", "rf", "lf"};
+
+Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = (1 - s) * a.translation() + s * b.translation();
+  X.linear() = Eigen::Quaterniond(a.linear())
+                   .slerp(s, Eigen::Quaterniond(b.linear()))
+                   .normalized()
+                   .toRotationMatrix();
+  return X;
+}
+
+}  // namespace
+
+SimRobot::SimRobot(filter::RobotModel model, const Eigen::Isometry3d& X_world_base,
+                   const JointState& start)
+    : model_(std::move(model)), base_(X_world_base) {
+  require(base_.matrix().allFinite(), "SimRobot: base pose is not finite");
+  for (Hand h : {Hand::Left, Hand::Right}) model_.chain_joints(tool_link(h));  // checks links
+  q_ = model_.zero_positions();
+  for (const auto& [name, value] : start) q_[name] = value;
+  model_.link_poses(q_, base_);  // checks names and limits
+  for (Hand h : {Hand::Left, Hand::Right}) apply_posture(h);
+}
+
+SimRobot SimRobot::from_urdf_file(const std::filesystem::path& urdf,
+                                  const Eigen::Isometry3d& X_world_base, const JointState& start) {
+  return SimRobot(filter::RobotModel::from_urdf_file(urdf), X_world_base, start);
+}
+
+std::string SimRobot::tool_link(Hand hand) const {
+  return std::string(prefix(hand)) + "h_tool";
+}
+
+void SimRobot::apply_posture(Hand hand) {
+  const auto& f = posture_[side(hand)] == HandPosture::PreGrasp ? postures_.pre_grasp
+                  : posture_[side(hand)] == HandPosture::Grasp  ? postures_.grasp
+                                                                : postures_.post_grasp;
+  for (const auto& j : model_.joints()) {
+    for (int k = 0; k < 5; ++k) {
+      const std::string p = std::string(prefix(hand)) + "h_" + kFingers[k] + "_";
+      if (j.name.rfind(p, 0) == 0) q_[j.name] = j.lower + f[k] * (j.upper - j.lower);
+    }
+  }
+}
+
+MotionResult SimRobot::move_hand(Hand hand, const Eigen::Isometry3d& X, double duration_s) {
+  require(std::isfinite(duration_s) && duration_s > 0, "move_hand: duration ", duration_s,
+          " s must be > 0");
+  require(X.matrix().allFinite(), "move_hand: the ", to_string(hand),
+          " hand's target pose is not finite");
+  const filter::IkResult r = model_.solve_ik(tool_link(hand), X, q_, {}, base_);
+  if (!r.reached) return {false, r.message};
+  Motion& m = motion_[side(hand)];
+  m = Motion{true, hand_pose(hand), X, duration_s, 0.0, ""};
+  return {true, ""};
+}
+
+bool SimRobot::hand_moving(Hand hand) const {
+  return motion_[side(hand)].active;
+}
+std::string SimRobot::motion_error(Hand hand) const {
+  return motion_[side(hand)].error;
+}
+
+void SimRobot::set_posture(Hand hand, HandPosture posture) {
+  posture_[side(hand)] = posture;
+  apply_posture(hand);
+}
+
+HandPosture SimRobot::posture(Hand hand) const {
+  return posture_[side(hand)];
+}
+
+Eigen::Isometry3d SimRobot::hand_pose(Hand hand) const {
+  return model_.link_pose(q_, tool_link(hand), base_);
+}
+
+void SimRobot::advance(double dt) {
+  require(std::isfinite(dt) && dt > 0, "SimRobot::advance: dt ", dt, " must be > 0");
+  filter::IkOptions local;
+  local.restarts = 0;  // follow the path continuously from the current joint positions
+  local.max_iterations = 60;
+  for (Hand h : {Hand::Left, Hand::Right}) {
+    Motion& m = motion_[side(h)];
+    if (!m.active) continue;
+    m.elapsed = std::min(m.duration, m.elapsed + dt);
+    const double s = m.elapsed / m.duration, smooth = s * s * (3 - 2 * s);
+    const filter::IkResult r =
+        model_.solve_ik(tool_link(h), interpolate(m.from, m.to, smooth), q_, local, base_);
+    if (!r.reached) {
+      m.active = false;
+      m.error = r.message;
+      continue;
+    }
+    q_ = r.q;
+    if (m.elapsed >= m.duration) m.active = false;
+  }
+}
+
+void SimRobot::set_joint_state(const JointState& q) {
+  JointState next = q_;
+  for (const auto& [name, value] : q) next[name] = value;
+  model_.link_poses(next, base_);  // checks names and limits
+  q_ = next;
+}
+
+filter::IkResult SimRobot::place_hand(Hand hand, const Eigen::Isometry3d& X) {
+  const filter::IkResult r = model_.solve_ik(tool_link(hand), X, q_, {}, base_);
+  if (r.reached) {
+    q_ = r.q;
+    motion_[side(hand)] = Motion{};
+  }
+  return r;
+}
+
+std::vector<filter::Primitive> SimRobot::collision_primitives() const {
+  return model_.collision_primitives(q_, base_);
+}
+
+}  // namespace hemline::sim
