@@ -1,9 +1,13 @@
 // Internal strict-JSON helpers: unknown keys are errors, types are checked, messages name where.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -73,6 +77,20 @@ std::array<double, N> get_array(const json& j, const char* key, const std::strin
     out[i] = v[i].get<double>();
   }
   return out;
+}
+
+inline Eigen::Vector3d get_vec3(const json& j, const char* key, const std::string& where) {
+  const auto a = get_array<3>(j, key, where);
+  return {a[0], a[1], a[2]};
+}
+
+/// The whole text of a JSON (or other text) file; `what` names it in the error.
+inline std::string read_text_file(const std::filesystem::path& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  require(in.good(), path.string(), ": cannot open the ", what);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 }  // namespace hemline::io::detail

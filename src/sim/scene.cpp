@@ -17,12 +17,8 @@ using io::detail::check_keys;
 using io::detail::get_array;
 using io::detail::get_number;
 using io::detail::get_string;
+using io::detail::get_vec3;
 using io::detail::json;
-
-Eigen::Vector3d vec3(const json& j, const char* key, const std::string& where) {
-  const auto a = get_array<3>(j, key, where);
-  return {a[0], a[1], a[2]};
-}
 
 Eigen::Vector2d vec2(const json& j, const char* key, const std::string& where) {
   const auto a = get_array<2>(j, key, where);
@@ -48,7 +44,7 @@ Texture texture(const json& j, const Texture& fallback, const std::string& where
   if (j.contains("color")) t.color = color(j, "color", where);
   if (j.contains("color2")) t.color2 = color(j, "color2", where);
   t.scale = number_or(j, "scale", t.scale, where);
-  if (j.contains("axis")) t.axis = vec3(j, "axis", where);
+  if (j.contains("axis")) t.axis = get_vec3(j, "axis", where);
   if (j.contains("seed"))
     t.seed = static_cast<std::uint32_t>(io::detail::get_int(j, "seed", where));
   t.validate(where);
@@ -93,14 +89,14 @@ SceneObject parse_object(const json& j, const std::string& where,
   o.texture = solid(Rgb8{225, 225, 215});
   if (o.type == "ellipsoid") {
     check_keys(j, {"name", "type", "center", "radii", "yaw_deg", "texture"}, w);
-    o.shapes.push_back(EllipsoidShape{vec3(j, "center", w), yaw(number_or(j, "yaw_deg", 0, w)),
-                                      vec3(j, "radii", w)});
+    o.shapes.push_back(EllipsoidShape{get_vec3(j, "center", w), yaw(number_or(j, "yaw_deg", 0, w)),
+                                      get_vec3(j, "radii", w)});
   } else if (o.type == "sphere") {
     check_keys(j, {"name", "type", "center", "radius", "texture"}, w);
-    o.shapes.push_back(SphereShape{vec3(j, "center", w), get_number(j, "radius", w)});
+    o.shapes.push_back(SphereShape{get_vec3(j, "center", w), get_number(j, "radius", w)});
   } else if (o.type == "cylinder" || o.type == "capsule") {
     check_keys(j, {"name", "type", "a", "b", "radius", "texture"}, w);
-    const Eigen::Vector3d a = vec3(j, "a", w), b = vec3(j, "b", w);
+    const Eigen::Vector3d a = get_vec3(j, "a", w), b = get_vec3(j, "b", w);
     const double r = get_number(j, "radius", w);
     if (o.type == "cylinder") {
       o.shapes.push_back(CylinderShape{a, b, r});
@@ -111,15 +107,15 @@ SceneObject parse_object(const json& j, const std::string& where,
     check_keys(j, {"name", "type", "center", "size", "yaw_deg", "texture"}, w);
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = yaw(number_or(j, "yaw_deg", 0, w));
-    X.translation() = vec3(j, "center", w);
-    o.shapes.push_back(BoxShape{X, 0.5 * vec3(j, "size", w)});
+    X.translation() = get_vec3(j, "center", w);
+    o.shapes.push_back(BoxShape{X, 0.5 * get_vec3(j, "size", w)});
   } else if (o.type == "basket") {
     check_keys(j, {"name", "type", "center", "size", "wall", "yaw_deg", "texture"}, w);
-    const Eigen::Vector3d size = vec3(j, "size", w);
+    const Eigen::Vector3d size = get_vec3(j, "size", w);
     const double wall = number_or(j, "wall", 0.006, w);
     require(wall > 0 && 2 * wall < size.minCoeff(), w, ": basket wall ", wall,
             " must be > 0 and thinner than half the basket");
-    o.shapes = basket(vec3(j, "center", w), size, wall, number_or(j, "yaw_deg", 0, w));
+    o.shapes = basket(get_vec3(j, "center", w), size, wall, number_or(j, "yaw_deg", 0, w));
     o.texture = solid(Rgb8{170, 120, 60});
   } else if (o.type == "mesh") {
     check_keys(j, {"name", "type", "file", "position", "scale", "yaw_deg", "texture"}, w);
@@ -132,7 +128,7 @@ SceneObject parse_object(const json& j, const std::string& where,
     const double scale = number_or(j, "scale", 1.0, w);
     require(scale > 0, w, ": scale ", scale, " must be > 0");
     const Eigen::Matrix3d R = yaw(number_or(j, "yaw_deg", 0, w));
-    const Eigen::Vector3d p = vec3(j, "position", w);
+    const Eigen::Vector3d p = get_vec3(j, "position", w);
     // The mesh's bounding-box bottom centre goes to `position`.
     const Eigen::AlignedBox3d b = m.bounds();
     const Eigen::Vector3d anchor(b.center().x(), b.center().y(), b.min().z());
@@ -296,7 +292,7 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
     const json& k = j.at("kinect");
     const std::string w = source + ": kinect";
     check_keys(k, {"target", "distance", "elevation_deg", "azimuth_deg", "noise", "shadow"}, w);
-    if (k.contains("target")) s.kinect_target = vec3(k, "target", w);
+    if (k.contains("target")) s.kinect_target = get_vec3(k, "target", w);
     s.kinect_distance = number_or(k, "distance", s.kinect_distance, w);
     s.kinect_elevation_deg = number_or(k, "elevation_deg", s.kinect_elevation_deg, w);
     s.kinect_azimuth_deg = number_or(k, "azimuth_deg", s.kinect_azimuth_deg, w);
@@ -318,7 +314,7 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
       if (r.contains("base") || r.contains("yaw_deg")) {
         Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
         X.linear() = yaw(number_or(r, "yaw_deg", 0, w));
-        X.translation() = r.contains("base") ? vec3(r, "base", w) : s.robot_base.translation();
+        X.translation() = r.contains("base") ? get_vec3(r, "base", w) : s.robot_base.translation();
         s.robot_base = X;
       }
       if (r.contains("joints")) {
@@ -346,8 +342,8 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
     check_keys(c, {"count", "radius", "center", "half_size", "texture"}, w);
     s.candy.count = c.contains("count") ? io::detail::get_int(c, "count", w) : 0;
     s.candy.radius = number_or(c, "radius", s.candy.radius, w);
-    if (c.contains("center")) s.candy.center = vec3(c, "center", w);
-    if (c.contains("half_size")) s.candy.half_size = vec3(c, "half_size", w);
+    if (c.contains("center")) s.candy.center = get_vec3(c, "center", w);
+    if (c.contains("half_size")) s.candy.half_size = get_vec3(c, "half_size", w);
     s.candy.texture.kind = TextureKind::Patches;
     s.candy.texture.scale = 0.03;
     if (c.contains("texture")) s.candy.texture = texture(c.at("texture"), s.candy.texture, w);
@@ -370,11 +366,8 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
 }
 
 SceneDescription read_scene(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  require(in.good(), path.string(), ": cannot open the scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scene(ss.str(), path.string(), path.parent_path());
+  return parse_scene(io::detail::read_text_file(path, "scene file"), path.string(),
+                     path.parent_path());
 }
 
 }  // namespace hemline::sim

@@ -17,12 +17,8 @@ using io::detail::check_keys;
 using io::detail::get_array;
 using io::detail::get_number;
 using io::detail::get_string;
+using io::detail::get_vec3;
 using io::detail::json;
-
-Eigen::Vector3d vec3(const json& j, const char* key, const std::string& where) {
-  const auto a = get_array<3>(j, key, where);
-  return {a[0], a[1], a[2]};
-}
 
 double positive(const json& j, const char* key, double fallback, const std::string& where) {
   if (!j.contains(key)) return fallback;
@@ -112,16 +108,16 @@ Script parse_script(const std::string& text, const std::string& source) {
       require(x.contains("position") != x.contains("garment_point"), w,
               ": a move needs exactly one of 'position' and 'garment_point'");
       if (x.contains("position")) {
-        act.position = vec3(x, "position", w);
+        act.position = get_vec3(x, "position", w);
       } else {
         const json& g = x.at("garment_point");
         check_keys(g, {"garment", "opening", "offset"}, w + ".garment_point");
         act.garment = get_string(g, "garment", w + ".garment_point");
         if (g.contains("opening")) act.opening = get_string(g, "opening", w + ".garment_point");
-        if (g.contains("offset")) act.offset = vec3(g, "offset", w + ".garment_point");
+        if (g.contains("offset")) act.offset = get_vec3(g, "offset", w + ".garment_point");
       }
-      if (x.contains("approach")) act.approach = vec3(x, "approach", w);
-      if (x.contains("orientation")) act.orientation = vec3(x, "orientation", w);
+      if (x.contains("approach")) act.approach = get_vec3(x, "approach", w);
+      if (x.contains("orientation")) act.orientation = get_vec3(x, "orientation", w);
       grasp_pose(Eigen::Vector3d::Zero(), act.approach, act.orientation);  // checks the axes
     } else {
       fail(w, ": unknown action '", kind, "'; allowed: wait, move, posture");
@@ -132,11 +128,7 @@ Script parse_script(const std::string& text, const std::string& source) {
 }
 
 Script read_script(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  require(in.good(), path.string(), ": cannot open the script file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_script(ss.str(), path.string());
+  return parse_script(io::detail::read_text_file(path, "script file"), path.string());
 }
 
 Script default_pickup_script(const std::string& garment, Hand hand) {
