@@ -102,6 +102,8 @@ TEST(VirtualKinect, WallNoiseMatchesTheModel) {
             << "z " << z << " tilt " << tilt;
       }
       const double sd = sd_sum / frames, model = k.axial_sigma(z, tilt);
+      std::printf("wall at %.1f m, turned %.0f deg: sigma measured %.2f mm, model %.2f mm (%.3f)\n",
+                  z, tilt * 180 / M_PI, sd * 1e3, model * 1e3, sd / model);
       EXPECT_NEAR(sd / model, 1.0, 0.15)
           << "z " << z << " tilt " << tilt << ": measured " << sd << " model " << model;
     }
