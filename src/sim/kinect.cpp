@@ -19,13 +19,6 @@ constexpr double kHalfPi = 1.5707963267948966;
 constexpr int kCos = 4096;       // cos θ table resolution
 constexpr double kZStep = 5e-4;  // depth table resolution (m), linearly interpolated
 
-double lerp_table(const std::vector<double>& t, double z) {
-  const double x = z * (1 / kZStep);
-  const int k = std::min(static_cast<int>(x), static_cast<int>(t.size()) - 2);
-  const double f = x - k;
-  return t[k] + f * (t[k + 1] - t[k]);
-}
-
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -115,19 +108,11 @@ VirtualKinect::VirtualKinect(const Pose& X_world_camera, const KinectSettings& s
   const int nz = static_cast<int>(std::ceil((n.max_range + 0.5) / kZStep)) + 2;
   for (int k = 0; k < nz; ++k) {
     const double z = std::max(k * kZStep, 1e-3);
-    by_z_base_.push_back(n.axial_a + n.axial_b * (z - n.axial_z0) * (z - n.axial_z0));
-    by_z_grazing_.push_back(n.axial_c / std::sqrt(z));
+    by_z_.push_back({n.axial_a + n.axial_b * (z - n.axial_z0) * (z - n.axial_z0),
+                     n.axial_c / std::sqrt(z), 0.0});
     const double q = settings_.depth_model.quantisation_step_m(z);
-    by_z_q2_.push_back(q * q / 12);
+    by_z_.back().q2 = q * q / 12;
   }
-  const Intrinsics& Kd = settings_.intrinsics;
-  inv_ray_length_.resize(static_cast<std::size_t>(Kd.width) * Kd.height);
-  for (int v = 0; v < Kd.height; ++v)
-    for (int u = 0; u < Kd.width; ++u) {
-      const double ru = (u - Kd.cx) / Kd.fx, rv = (v - Kd.cy) / Kd.fy;
-      inv_ray_length_[static_cast<std::size_t>(v) * Kd.width + u] =
-          static_cast<float>(1 / std::sqrt(ru * ru + rv * rv + 1));
-    }
   for (int r = 0; r < 2048; ++r)
     raw_metres_.push_back(settings_.depth_model.raw_to_metres(static_cast<std::uint16_t>(r)));
 }
@@ -245,19 +230,17 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
       const std::size_t i = static_cast<std::size_t>(v) * W + u;
       double z = std::numeric_limits<double>::quiet_NaN();
       if (std::isfinite(r.depth(u, v))) {
-        const std::uint64_t key = splitmix64(seed ^ splitmix64(i));
-        const double ru = (u - K.cx) * ifx, rv = (v - K.cy) * ify;
-        const double inv_len = inv_ray_length_[i];
-        auto cos_angle = [&](int uu, int vv) {
-          const Eigen::Vector3f& nn = r.normal(uu, vv);
-          return std::min(1.0, std::abs(nn.x() * ru + nn.y() * rv + nn.z()) * inv_len);
-        };
+        // Two 64-bit draws per pixel, each split into two 32-bit deviates.
+        const std::uint64_t key = splitmix64(seed ^ (i * 0x9e3779b97f4a7c15ULL));
+        const std::uint64_t h1 = splitmix64(key), h2 = splitmix64(key ^ 0xd1b54a32d192ed03ULL);
+        constexpr std::uint64_t kHigh = 0xffffffff00000000ULL;
+        auto cos_angle = [&](int uu, int vv) { return static_cast<double>(r.incidence(uu, vv)); };
         int su = u, sv = v;
         bool ok = true;
         if (nz.enabled) {
           const double sl = by_cos_lateral_[round_to_int(cos_angle(u, v) * kCos)];
-          su = u + round_to_int(sl * gauss(splitmix64(key + 1)));
-          sv = v + round_to_int(sl * gauss(splitmix64(key + 2)));
+          su = u + round_to_int(sl * gauss(h1 & kHigh));
+          sv = v + round_to_int(sl * gauss(h1 << 32));
           ok = r.depth.contains(su, sv) && std::isfinite(r.depth(su, sv));
         }
         if (ok && !out.shadow(su, sv)) {
@@ -269,13 +252,18 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
             if (c < cos_start && nz.grazing_max_deg > nz.grazing_start_deg) {
               const double p = (by_cos_deg_[kc] - nz.grazing_start_deg) /
                                (nz.grazing_max_deg - nz.grazing_start_deg);
-              ok = uniform(splitmix64(key + 3)) >= p;
+              ok = uniform(h2 & kHigh) >= p;
             }
             if (ok && zz < nz.max_range + 0.4) {
-              double s =
-                  lerp_table(by_z_base_, zz) + lerp_table(by_z_grazing_, zz) * by_cos_grazing_[kc];
-              if (nz.quantise) s = std::sqrt(std::max(0.0, s * s - lerp_table(by_z_q2_, zz)));
-              zz += s * gauss(splitmix64(key + 4));
+              const double x = zz * (1 / kZStep);
+              const int k = std::min(static_cast<int>(x), static_cast<int>(by_z_.size()) - 2);
+              const double t = x - k;
+              const ZRow& r0 = by_z_[k];
+              const ZRow& r1 = by_z_[k + 1];
+              double s = r0.base + t * (r1.base - r0.base) +
+                         (r0.grazing + t * (r1.grazing - r0.grazing)) * by_cos_grazing_[kc];
+              if (nz.quantise) s = std::sqrt(std::max(0.0, s * s - (r0.q2 + t * (r1.q2 - r0.q2))));
+              zz += s * gauss(h2 << 32);
             }
           }
           if (ok && zz >= nz.min_range && zz <= nz.max_range) z = zz;

@@ -337,27 +337,48 @@ void Texture::validate(const std::string& who) const {
   require(axis.allFinite() && axis.norm() > 0, who, ": texture axis must be finite and non-zero");
 }
 
-Rgb8 texture_color(const Texture& t, const Eigen::Vector3d& tc) {
-  switch (t.kind) {
-    case TextureKind::Solid:
-      return t.color;
-    case TextureKind::Stripes: {
-      const double s = t.axis.normalized().dot(tc) / t.scale;
-      return s - std::floor(s) < 0.5 ? t.color : t.color2;  // once per pixel: fine
-    }
-    case TextureKind::Patches: {
-      const auto& pal = t.palette.empty() ? default_palette() : t.palette;
-      const double inv = 1.0 / t.scale;
-      std::uint32_t h = hash32(t.seed ^ 0x9e3779b9U);
-      for (int i = 0; i < 3; ++i) {
-        const double x = tc[i] * inv;
-        const int cell = std::abs(x) < 2e9 ? detail::floor_to_int(x) : 0;
-        h = hash32(h ^ static_cast<std::uint32_t>(cell));
+// A texture with its per-pixel constants precomputed (axis / scale, 1 / scale, palette).
+struct PreparedTexture {
+  TextureKind kind;
+  Rgb8 color, color2;
+  Eigen::Vector3f stripe;  // axis / (|axis| scale)
+  float inv_scale;
+  const std::vector<Rgb8>* palette;
+  std::uint32_t seed_hash;
+  explicit PreparedTexture(const Texture& t)
+      : kind(t.kind),
+        color(t.color),
+        color2(t.color2),
+        stripe((t.axis / (t.axis.norm() * t.scale)).cast<float>()),
+        inv_scale(static_cast<float>(1.0 / t.scale)),
+        palette(t.palette.empty() ? &default_palette() : &t.palette),
+        seed_hash(hash32(t.seed ^ 0x9e3779b9U)) {}
+  Rgb8 operator()(const Eigen::Vector3f& tc) const {
+    switch (kind) {
+      case TextureKind::Solid:
+        return color;
+      case TextureKind::Stripes: {
+        const float s = stripe.dot(tc);
+        return std::abs(s) < 2e9F && s - static_cast<float>(detail::floor_to_int(s)) < 0.5F
+                   ? color
+                   : color2;
       }
-      return pal[(static_cast<std::uint64_t>(h) * pal.size()) >> 32];
+      case TextureKind::Patches: {
+        std::uint32_t h = seed_hash;
+        for (int i = 0; i < 3; ++i) {
+          const float x = tc[i] * inv_scale;
+          const int cell = std::abs(x) < 2e9F ? detail::floor_to_int(x) : 0;
+          h = hash32(h ^ static_cast<std::uint32_t>(cell));
+        }
+        return (*palette)[(static_cast<std::uint64_t>(h) * palette->size()) >> 32];
+      }
     }
+    return color;
   }
-  return t.color;
+};
+
+Rgb8 texture_color(const Texture& t, const Eigen::Vector3d& tc) {
+  return PreparedTexture(t)(tc.cast<float>());
 }
 
 void RenderMesh::validate(const std::string& who) const {
@@ -432,6 +453,7 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
   // Sized once; every pixel is written below (misses included), so no clearing pass.
   resize(out.depth, W, H, 0.0F);
   resize(out.normal, W, H, Eigen::Vector3f(Eigen::Vector3f::Zero()));
+  resize(out.incidence, W, H, 0.0F);
   resize(out.color, W, H, Rgb8{});
   resize(out.object_id, W, H, 0U);
   resize(out.element_id, W, H, 0U);
@@ -469,6 +491,9 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
       }
     }
   }
+  std::vector<PreparedTexture> textures;
+  textures.reserve(scene.meshes.size());
+  for (const auto& mesh : scene.meshes) textures.emplace_back(mesh.texture);
 #pragma omp parallel for schedule(dynamic, 8) num_threads(nthreads)
   for (int v = 0; v < H; ++v) {
     const float dv = static_cast<float>((v - K.cy) / K.fy);
@@ -479,6 +504,7 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
         out.depth.data()[i] = std::numeric_limits<float>::quiet_NaN();
         out.normal.data()[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
         out.color.data()[i] = Rgb8{0, 0, 0};
+        out.incidence.data()[i] = 0;
         out.object_id.data()[i] = out.element_id.data()[i] = out.part_id.data()[i] = 0;
         continue;
       }
@@ -498,8 +524,10 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
       out.normal.data()[i] = n;
       const auto& tcs = mesh.tex_coords.empty() ? mesh.vertices : mesh.tex_coords;
       const Eigen::Vector3f tc = b0 * tcs[tri[0]] + b1 * tcs[tri[1]] + b2 * tcs[tri[2]];
-      const Rgb8 albedo = texture_color(mesh.texture, tc.cast<double>());
-      const float shade = 0.3F + 0.7F * std::abs(nd) / d.norm();
+      const Rgb8 albedo = textures[m](tc);
+      const float incidence = std::min(1.0F, std::abs(nd) / d.norm());
+      out.incidence.data()[i] = incidence;
+      const float shade = 0.3F + 0.7F * incidence;
       out.color.data()[i] = Rgb8{static_cast<std::uint8_t>(albedo.r * shade + 0.5F),
                                  static_cast<std::uint8_t>(albedo.g * shade + 0.5F),
                                  static_cast<std::uint8_t>(albedo.b * shade + 0.5F)};

@@ -96,9 +96,11 @@ class VirtualKinect {
   Camera camera_, projector_;
   // Per-pixel loop tables (exact model values sampled finely; see the constructor).
   std::vector<double> by_cos_lateral_, by_cos_grazing_, by_cos_deg_;  ///< cos θ = k / kCos
-  std::vector<double> by_z_base_, by_z_grazing_, by_z_q2_;            ///< z = k · kZStep
-  std::vector<double> raw_metres_;                                    ///< raw → metres
-  std::vector<float> inv_ray_length_;  ///< per pixel: 1 / |(x/z, y/z, 1)|
+  struct ZRow {
+    double base, grazing, q2;  ///< a + b (z − z0)², c / √z, q(z)² / 12
+  };
+  std::vector<ZRow> by_z_;          ///< z = k · kZStep
+  std::vector<double> raw_metres_;  ///< raw → metres
 };
 
 }  // namespace hemline::sim

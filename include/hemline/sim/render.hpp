@@ -77,10 +77,11 @@ struct RenderScene {
 struct RenderResult {
   DepthImage depth;               ///< exact depth along the optical axis (m), NaN = nothing
   Image<Eigen::Vector3f> normal;  ///< unit surface normal (camera frame) facing the camera
-  ColorImage color;               ///< shaded albedo (black where nothing is seen)
-  LabelImage object_id;           ///< RenderMesh::object_id, 0 = nothing
-  LabelImage element_id;          ///< element id of the nearest triangle corner, 0 = none
-  LabelImage part_id;             ///< part id of the nearest triangle corner, 0 = none
+  Image<float> incidence;  ///< cos of the angle between the normal and the viewing ray (0 = none)
+  ColorImage color;        ///< shaded albedo (black where nothing is seen)
+  LabelImage object_id;    ///< RenderMesh::object_id, 0 = nothing
+  LabelImage element_id;   ///< element id of the nearest triangle corner, 0 = none
+  LabelImage part_id;      ///< part id of the nearest triangle corner, 0 = none
 };
 
 /// Renders `scene` seen by `camera`. `threads` ≤ 0: all hardware threads.
