@@ -2,7 +2,8 @@
 // the same ~2k-node knit cap (generated garment, 7.5 mm spacing) dropped onto a head (sphere of
 // radius 10 cm — Bullet has no ellipsoid primitive), 1/240 s steps with 8 substeps (Bullet:
 // stepSimulation(1/240, 8, 1/1920)), contact and friction on, self-collision on (Bullet: VF_SS).
-// Each benchmark iteration is one step, after 0.5 s of settling; the median is reported and the
+// Each benchmark iteration is one step, 240 of them after 0.5 s of settling; the median of the
+// repetitions is reported and the
 // real-time factor is (1/240 s) / median. Both max strains are printed after the run.
 #include <benchmark/benchmark.h>
 
@@ -114,13 +115,17 @@ void bullet_cap(benchmark::State& state) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A fixed 1 s of simulation (240 steps) after the settling, so that every repetition times the
+  // same stretch of the episode (the cost per step changes as the cap comes to rest).
   benchmark::RegisterBenchmark("cap_on_head_step/hemline", hemline_cap)
       ->Unit(benchmark::kMillisecond)
+      ->Iterations(240)
       ->Repetitions(5)
       ->ReportAggregatesOnly(true);
 #ifdef HEMLINE_BENCH_BULLET
   benchmark::RegisterBenchmark("cap_on_head_step/bullet", bullet_cap)
       ->Unit(benchmark::kMillisecond)
+      ->Iterations(240)
       ->Repetitions(5)
       ->ReportAggregatesOnly(true);
 #endif

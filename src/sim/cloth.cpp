@@ -163,6 +163,7 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
 int Cloth::add_collider(const Shape& shape) {
   validate(shape);
   colliders_.push_back(shape);
+  collider_bounds_.push_back(bounding_sphere(shape));
   return static_cast<int>(colliders_.size()) - 1;
 }
 
@@ -171,6 +172,7 @@ void Cloth::set_collider(int index, const Shape& shape) {
           index, " outside [0, ", colliders_.size(), ")");
   validate(shape);
   colliders_[index] = shape;
+  collider_bounds_[index] = bounding_sphere(shape);
 }
 
 void Cloth::set_pinned(int i, bool pinned) {
@@ -207,11 +209,13 @@ void Cloth::project_contacts(bool first, StepReport& report) {
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (w_[i] == 0) continue;
-    for (const auto& shape : colliders_) {
-      if (const auto* el = std::get_if<EllipsoidShape>(&shape)) {  // cheap rejection
-        if ((x_[i] - el->center).norm() - el->radii.maxCoeff() > mat_.thickness) continue;
-      }
-      const SurfacePoint sp = closest_surface_point(shape, x_[i]);
+    for (std::size_t c = 0; c < colliders_.size(); ++c) {
+      const BoundingSphere& b = collider_bounds_[c];  // cheap rejection, no square root
+      const double reach = b.radius + mat_.thickness;
+      if (reach < std::numeric_limits<double>::infinity() &&
+          (x_[i] - b.center).squaredNorm() > reach * reach)
+        continue;
+      const SurfacePoint sp = closest_surface_point(colliders_[c], x_[i]);
       if (sp.distance >= mat_.thickness) continue;
       const double depth = mat_.thickness - sp.distance;
       x_[i] += depth * sp.normal;
@@ -258,15 +262,15 @@ void Cloth::substep(double h, StepReport& report) {
   auto collect = [&](int i, const Vector3d& f) {
     if (grasped_by_[i] >= 0) grasps_[grasped_by_[i]].force_sum -= f / h2;
   };
-  for (const auto& e : edges_) {
-    const double wsum = w_[e.a] + w_[e.b];
-    if (wsum == 0) continue;
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
+    if (edge_inv_den_[k] == 0 || w_[e.a] + w_[e.b] == 0) continue;
     const Vector3d d = x_[e.a] - x_[e.b];
     const double len = d.norm();
     if (len == 0) continue;
     const double C = len - e.rest;
-    const double dl = -C / (wsum + e.compliance / h2);
-    const Vector3d g = d / len;
+    const double dl = -C * edge_inv_den_[k];
+    const Vector3d g = d * (1 / len);
     x_[e.a] += w_[e.a] * dl * g;
     x_[e.b] -= w_[e.b] * dl * g;
     if (!grasps_.empty()) {
@@ -275,14 +279,13 @@ void Cloth::substep(double h, StepReport& report) {
     }
   }
   Vector3d grad[4];
-  for (const auto& hg : hinges_) {
+  for (std::size_t hk = 0; hk < hinges_.size(); ++hk) {
+    const Hinge& hg = hinges_[hk];
     if (hg.flat) {
+      if (hinge_inv_den_[hk] == 0) continue;
       const Vector3d C = hg.K[0] * x_[hg.v[0]] + hg.K[1] * x_[hg.v[1]] + hg.K[2] * x_[hg.v[2]] +
                          hg.K[3] * x_[hg.v[3]];
-      double den = hg.compliance / h2;
-      for (int k = 0; k < 4; ++k) den += w_[hg.v[k]] * hg.K[k] * hg.K[k];
-      if (den <= 0) continue;
-      const Vector3d dl = -C / den;
+      const Vector3d dl = -C * hinge_inv_den_[hk];
       for (int k = 0; k < 4; ++k) x_[hg.v[k]] += (w_[hg.v[k]] * hg.K[k]) * dl;
       if (!grasps_.empty())
         for (int k = 0; k < 4; ++k) collect(hg.v[k], hg.K[k] * dl);
@@ -334,6 +337,22 @@ StepReport Cloth::step(double dt) {
   StepReport r;
   const double h = dt / opt_.substeps;
   for (auto& g : grasps_) g.force_sum.setZero();
+  // The XPBD denominators are constant within a step (masses and pins change only between
+  // steps): 1 / (Σ w |∇C|² + α / h²) for the edges and the flat hinges, once per step.
+  const double h2 = h * h;
+  edge_inv_den_.resize(edges_.size());
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
+    const double den = w_[e.a] + w_[e.b] + e.compliance / h2;
+    edge_inv_den_[k] = den > 0 ? 1 / den : 0.0;
+  }
+  hinge_inv_den_.resize(hinges_.size());
+  for (std::size_t k = 0; k < hinges_.size(); ++k) {
+    const Hinge& hg = hinges_[k];
+    double den = hg.compliance / h2;
+    for (int j = 0; j < 4; ++j) den += w_[hg.v[j]] * hg.K[j] * hg.K[j];
+    hinge_inv_den_[k] = hg.flat && den > 0 ? 1 / den : 0.0;
+  }
   for (int s = 0; s < opt_.substeps; ++s) {
     substep_index_ = s;
     last_substep_ = s + 1 == opt_.substeps;
@@ -413,8 +432,12 @@ GraspStatus Cloth::grasp_status(int id) const {
   return grasps_[id].status;
 }
 
-void Cloth::self_collide() {
-  const double d = opt_.self_collision_distance, d2 = d * d;
+// All pairs (i < j) closer than `radius` now and further apart than the collision distance in
+// the rest shape, by a spatial hash of cells of size `radius`: every particle within `radius` of
+// x lies in one of the 8 cells that the box [x − r, x + r] overlaps (per axis: x's cell and the
+// neighbour on the side of x's half); duplicate buckets (hash collisions) are visited once.
+void Cloth::build_self_collision_pairs(double radius) {
+  const double d = opt_.self_collision_distance, r2 = radius * radius;
   const int n = static_cast<int>(x_.size());
   int table = 1;
   while (table < 2 * n) table <<= 1;  // power of two: the hash takes high bits, no division
@@ -427,9 +450,7 @@ void Cloth::self_collide() {
                               static_cast<std::uint64_t>(cz & 0x1fffff);
     return static_cast<int>((key * 0x9E3779B97F4A7C15ULL) >> (64 - bits));
   };
-  // Cells of size 2d: every particle within d of x lies in one of the 8 cells that the box
-  // [x − d, x + d] overlaps (per axis: x's cell and the neighbour on the side of x's half).
-  const double cell = 2 * d;
+  const double cell = 2 * radius;
   auto cell_coord = [&](double v) { return static_cast<int>(std::floor(v / cell)); };
   auto side = [&](double v, int c) { return v / cell - c < 0.5 ? -1 : 1; };
   // Counting sort of the particles by cell hash.
@@ -443,29 +464,50 @@ void Cloth::self_collide() {
   cell_entries_.resize(n);
   cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) cell_entries_[cell_fill_[cell_of_[i]]++] = i;
+  sc_pairs_.clear();
   for (int i = 0; i < n; ++i) {
     const int cx = cell_coord(x_[i].x()), cy = cell_coord(x_[i].y()), cz = cell_coord(x_[i].z());
     const int sx = side(x_[i].x(), cx), sy = side(x_[i].y(), cy), sz = side(x_[i].z(), cz);
+    int seen[8], nseen = 0;
     for (int dx = 0; dx <= 1; ++dx)
       for (int dy = 0; dy <= 1; ++dy)
         for (int dz = 0; dz <= 1; ++dz) {
           const int c = cell_hash(cx + dx * sx, cy + dy * sy, cz + dz * sz);
+          bool dup = false;
+          for (int k = 0; k < nseen; ++k) dup = dup || seen[k] == c;
+          if (dup) continue;
+          seen[nseen++] = c;
           for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
             const int j = cell_entries_[k];
-            if (j <= i) continue;
-            const Vector3d delta = x_[i] - x_[j];
-            const double dist2 = delta.squaredNorm();
-            if (dist2 >= d2 || dist2 == 0) continue;
+            if (j <= i || (x_[i] - x_[j]).squaredNorm() >= r2) continue;
             // Pairs that are this close in the rest shape are neighbours, not a collision.
-            if ((rest_.vertices[i] - rest_.vertices[j]).squaredNorm() < 1.0201 * d2) continue;
-            const double wsum = w_[i] + w_[j];
-            if (wsum == 0) continue;
-            const double dist = std::sqrt(dist2);
-            const Vector3d corr = (d - dist) / (dist * wsum) * delta;
-            x_[i] += w_[i] * corr;
-            x_[j] -= w_[j] * corr;
+            if ((rest_.vertices[i] - rest_.vertices[j]).squaredNorm() < 1.0201 * d * d) continue;
+            sc_pairs_.emplace_back(i, j);  // pinned pairs too: they may be released later
           }
         }
+  }
+  sc_x0_ = x_;
+}
+
+void Cloth::self_collide() {
+  const double d = opt_.self_collision_distance, d2 = d * d;
+  const double skin = 2.0 * d;
+  // Rebuild the pair list when some particle moved more than skin / 2 since the last build: two
+  // particles then approached by at most skin, so every pair now within d was within d + skin.
+  bool rebuild = sc_x0_.size() != x_.size();
+  for (std::size_t i = 0; i < x_.size() && !rebuild; ++i)
+    rebuild = (x_[i] - sc_x0_[i]).squaredNorm() > 0.25 * skin * skin;
+  if (rebuild) build_self_collision_pairs(d + skin);
+  for (const auto& [i, j] : sc_pairs_) {
+    const Vector3d delta = x_[i] - x_[j];
+    const double dist2 = delta.squaredNorm();
+    if (dist2 >= d2 || dist2 == 0) continue;
+    const double wsum = w_[i] + w_[j];
+    if (wsum == 0) continue;  // both pinned or grasped
+    const double dist = std::sqrt(dist2);
+    const Vector3d corr = (d - dist) / (dist * wsum) * delta;
+    x_[i] += w_[i] * corr;
+    x_[j] -= w_[j] * corr;
   }
 }
 

@@ -1,5 +1,7 @@
 #include "hemline/sim/colliders.hpp"
 
+#include <type_traits>
+
 #include <algorithm>
 #include <cmath>
 
@@ -318,6 +320,31 @@ void validate(const Shape& shape) {
                   "EllipsoidShape: radii must be > 0, centre finite");
           require((s.axes.transpose() * s.axes - Eigen::Matrix3d::Identity()).norm() < 1e-9,
                   "EllipsoidShape: axes must be orthonormal");
+        }
+      },
+      shape);
+}
+
+BoundingSphere bounding_sphere(const Shape& shape) {
+  return std::visit(
+      [](const auto& s) -> BoundingSphere {
+        using T = std::decay_t<decltype(s)>;
+        if constexpr (std::is_same_v<T, SphereShape>) {
+          return {s.center, s.radius};
+        } else if constexpr (std::is_same_v<T, EllipsoidShape>) {
+          return {s.center, s.radii.maxCoeff()};
+        } else if constexpr (std::is_same_v<T, CapsuleShape>) {
+          return {0.5 * (s.a + s.b), 0.5 * (s.b - s.a).norm() + s.radius};
+        } else if constexpr (std::is_same_v<T, CylinderShape>) {
+          const double h = 0.5 * (s.b - s.a).norm();
+          return {0.5 * (s.a + s.b), std::sqrt(h * h + s.radius * s.radius)};
+        } else if constexpr (std::is_same_v<T, BoxShape>) {
+          return {s.pose.translation(), s.half_extents.norm()};
+        } else if constexpr (std::is_same_v<T, MeshShape>) {
+          const Eigen::AlignedBox3d b = s.collider->mesh().bounds();
+          return {b.center(), 0.5 * b.diagonal().norm()};
+        } else {
+          return {};  // a plane
         }
       },
       shape);

@@ -146,6 +146,7 @@ class Cloth {
   };
   void substep(double h, StepReport& report);
   void self_collide();
+  void build_self_collision_pairs(double radius);
   void check_grasp(int id) const;
   void project_contacts(bool first, StepReport& report);
 
@@ -157,10 +158,18 @@ class Cloth {
   std::vector<Edge> edges_;
   std::vector<Hinge> hinges_;
   std::vector<Shape> colliders_;
+  std::vector<BoundingSphere> collider_bounds_;
+  std::vector<double> edge_inv_den_,
+      hinge_inv_den_;  ///< per step (see step())  ///< cheap rejection before the exact query
   std::vector<Grasp> grasps_;
   std::vector<int> grasped_by_;  ///< grasp id per particle, −1 if free
   // Self-collision spatial hash (reused).
   std::vector<int> cell_start_, cell_entries_, cell_of_, cell_fill_;
+  // Verlet list: the non-neighbour pairs within d + skin at the last build, and the positions
+  // then; rebuilt when a particle has moved more than skin / 2 since (so no pair within d is
+  // missed).
+  std::vector<std::pair<int, int>> sc_pairs_;
+  std::vector<Eigen::Vector3d> sc_x0_;
   std::vector<double> contact_depth_;  ///< this substep's deepest penetration per particle
   std::vector<Eigen::Vector3d> contact_normal_;
   int substep_index_ = 0;

@@ -82,6 +82,12 @@ struct SurfacePoint {
 /// Eberly's formulation, to 1e-12 relative).
 SurfacePoint closest_surface_point(const Shape& shape, const Vec3& x);
 
+/// A sphere (centre, radius) enclosing the shape; radius = +inf for planes (unbounded).
+struct BoundingSphere {
+  Vec3 center = Vec3::Zero();
+  double radius = std::numeric_limits<double>::infinity();
+};
+BoundingSphere bounding_sphere(const Shape& shape);
 /// @throws InvalidArgument on non-finite parameters, radii ≤ 0, a zero-length axis or normal, or
 ///   non-orthonormal ellipsoid axes.
 void validate(const Shape& shape);
