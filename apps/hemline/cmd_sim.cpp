@@ -5,9 +5,12 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <set>
+#include <sstream>
 
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
@@ -146,6 +149,74 @@ struct RecordCliOptions {
   int preview_every = 10;
 };
 
+struct CapBatchOptions {
+  int episodes = 0;
+  int threads = 0;
+  std::uint64_t seed = 0;
+  std::string csv = "out/cap-episodes.csv";
+};
+
+// A batch of random cap episodes (random_cap_settings), in parallel, appended to a CSV one line
+// per finished episode; episodes already in the CSV (same seed) are skipped, so an interrupted
+// batch resumes.
+void run_cap_batch(const CapBatchOptions& o) {
+  require(o.episodes > 0, "--episodes ", o.episodes, " must be > 0");
+  const fs::path path(o.csv);
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  const std::string header =
+      "episode,seed,grip_n,friction,pull_depth_m,outcome,slip_time_s,rim_depth_m,crown_gap_m,"
+      "max_grasp_force_n,max_strain";
+  std::set<int> done;
+  std::map<std::string, int> counts;
+  if (fs::exists(path)) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    require(line == header, o.csv, ": not a cap-episode CSV of this version (header differs)");
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string k, seed, g, f, d, outcome;
+      if (!std::getline(ss, k, ',') || !std::getline(ss, seed, ',') || !std::getline(ss, g, ',') ||
+          !std::getline(ss, f, ',') || !std::getline(ss, d, ',') || !std::getline(ss, outcome, ','))
+        continue;  // a truncated last line: redone
+      require(std::stoull(seed) == o.seed, o.csv, ": holds episodes of seed ", seed, ", not ",
+              o.seed, " (use another --csv)");
+      done.insert(std::stoi(k));
+      ++counts[outcome];
+    }
+  } else {
+    std::ofstream(path) << header << "\n";
+  }
+  std::vector<int> todo;
+  std::vector<sim::CapTaskSettings> settings;
+  for (int k = 0; k < o.episodes; ++k)
+    if (!done.count(k)) {
+      todo.push_back(k);
+      settings.push_back(sim::random_cap_settings(o.seed, k));
+    }
+  std::ofstream out(path, std::ios::app);
+  const auto t0 = std::chrono::steady_clock::now();
+  int finished = static_cast<int>(done.size());
+  sim::run_cap_episodes(settings, o.threads, [&](int i, const sim::CapEpisode& e) {
+    const sim::CapTaskSettings& s = settings[i];
+    out << todo[i] << "," << o.seed << "," << s.grip_force << "," << s.friction << ","
+        << s.pull_depth << "," << sim::to_string(e.outcome) << "," << e.slip_time << ","
+        << e.rim_depth << "," << e.crown_gap << "," << e.max_grasp_force << "," << e.max_strain
+        << "\n"
+        << std::flush;
+    ++counts[sim::to_string(e.outcome)];
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cerr << "\rcap: " << ++finished << " / " << o.episodes << " episodes, " << std::fixed
+              << std::setprecision(1) << wall << " s" << std::flush;
+  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cerr << "\n";
+  json j = {{"episodes", o.episodes},         {"run_now", todo.size()}, {"wall_s", wall},
+            {"simulated_s_per_episode", 7.0}, {"outcomes", counts},     {"csv", o.csv}};
+  std::cout << j.dump() << "\n";
+}
+
 void run_record(const RecordCliOptions& o) {
   const sim::SceneDescription scene =
       o.scene.empty() ? sim::default_scene() : sim::read_scene(o.scene);
@@ -203,7 +274,18 @@ void add_sim(CLI::App& app) {
   cap->add_option("--depth", cs->pull_depth, "Rim depth below the crown in m (default 0.09)");
   cap->add_option("--tilt", cs->tilt, "Firmness-test tilt in rad (default 0.5)");
   cap->add_option("--json", *json_out, "Write the episode as JSON to this file");
-  cap->callback([cs, json_out] {
+  auto batch = std::make_shared<CapBatchOptions>();
+  cap->add_option("--episodes", batch->episodes,
+                  "Run N random 7 s episodes in parallel instead (grip, friction, depth drawn "
+                  "per episode; resumable CSV)");
+  cap->add_option("--threads", batch->threads, "Threads for --episodes (default: all cores)");
+  cap->add_option("--seed", batch->seed, "Seed of the --episodes settings (default 0)");
+  cap->add_option("--csv", batch->csv, "CSV of --episodes (default out/cap-episodes.csv)");
+  cap->callback([cs, json_out, batch] {
+    if (batch->episodes != 0) {
+      run_cap_batch(*batch);
+      return;
+    }
     const sim::CapEpisode e = sim::run_cap_on_head(*cs);
     const json j = {{"outcome", sim::to_string(e.outcome)},
                     {"slip_time_s", e.slip_time},

@@ -1,7 +1,12 @@
 #include "hemline/sim/cap_task.hpp"
 
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <numbers>
+#include <random>
+#include <thread>
 
 #include "hemline/core/error.hpp"
 
@@ -123,6 +128,53 @@ CapEpisode run_cap_on_head(const CapTaskSettings& s) {
   const bool firm = ep.rim_depth >= s.min_rim_depth && ep.crown_gap <= s.crown_gap;
   ep.outcome = firm ? CapOutcome::Success : CapOutcome::FailureAtRelease;
   return ep;
+}
+
+CapTaskSettings random_cap_settings(std::uint64_t seed, int k) {
+  std::mt19937_64 rng(seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(k));
+  std::uniform_real_distribution<double> U(0, 1);
+  CapTaskSettings s;
+  s.grip_force = 0.2 + 5.8 * U(rng);
+  s.friction = 0.05 + 0.95 * U(rng);
+  s.pull_depth = 0.02 + 0.09 * U(rng);
+  s.open_time = 0.6;
+  s.pull_time = 2.4;
+  s.settle_time = 2.0;
+  s.tilt_time = 2.0;
+  return s;
+}
+
+std::vector<CapEpisode> run_cap_episodes(const std::vector<CapTaskSettings>& settings, int threads,
+                                         const std::function<void(int, const CapEpisode&)>& done) {
+  const int n = static_cast<int>(settings.size());
+  const int t = std::max(
+      1, std::min(n, threads > 0
+                         ? threads
+                         : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()))));
+  std::vector<CapEpisode> out(settings.size());
+  std::atomic<int> next{0};
+  std::mutex mu;
+  std::exception_ptr error;
+  auto worker = [&] {
+    for (int k = next++; k < n; k = next++) {
+      try {
+        out[k] = run_cap_on_head(settings[k]);
+        if (done) {
+          const std::lock_guard<std::mutex> lock(mu);
+          done(k, out[k]);
+        }
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+        next = n;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < t; ++i) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+  return out;
 }
 
 }  // namespace hemline::sim

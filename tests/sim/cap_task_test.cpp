@@ -42,6 +42,29 @@ TEST(CapTask, YieldsEachOfTheThreeOutcomes) {
   EXPECT_EQ(run_cap_on_head(slippery).outcome, CapOutcome::FailureAtRelease);
 }
 
+// Parallel batches: the same episodes as one at a time, in input order, every one reported.
+TEST(CapTask, ParallelEpisodesEqualSerialOnes) {
+  std::vector<CapTaskSettings> settings;
+  for (int k = 0; k < 3; ++k) {
+    CapTaskSettings s = random_cap_settings(7, k);
+    s.settle_time = s.tilt_time = 0.3;  // shortened for the test
+    s.pull_time = 0.8;
+    settings.push_back(s);
+  }
+  EXPECT_NE(settings[0].friction, settings[1].friction);
+  int reported = 0;
+  const auto parallel = run_cap_episodes(settings, 2, [&](int, const CapEpisode&) { ++reported; });
+  EXPECT_EQ(reported, 3);
+  for (int k = 0; k < 3; ++k) {
+    const CapEpisode serial = run_cap_on_head(settings[k]);
+    EXPECT_EQ(parallel[k].outcome, serial.outcome) << k;
+    EXPECT_EQ(parallel[k].rim_depth, serial.rim_depth) << k;  // bit-identical
+  }
+  CapTaskSettings bad = settings[0];
+  bad.grip_force = -1;
+  EXPECT_THROW(run_cap_episodes({settings[0], bad}, 2), InvalidArgument);
+}
+
 TEST(CapTask, BadSettingsAreNamed) {
   CapTaskSettings s;
   s.grip_force = 0;

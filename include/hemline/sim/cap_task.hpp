@@ -16,6 +16,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <vector>
 
 #include "hemline/sim/cloth.hpp"
 #include "hemline/sim/garment.hpp"
@@ -48,6 +51,17 @@ struct CapEpisode {
   double max_grasp_force = 0;  ///< largest holding force of any grasp during the pull (N)
   double max_strain = 0;       ///< largest strain during the pull
 };
+
+/// The settings of episode k of a random batch: grip ∈ [0.2, 6] N, friction ∈ [0.05, 1.0],
+/// pull depth ∈ [0.02, 0.11] m drawn from (seed, k); the phases are stretched to 7 simulated
+/// seconds (open 0.6, pull 2.4, settle 2.0, tilt 2.0 s).
+CapTaskSettings random_cap_settings(std::uint64_t seed, int k);
+
+/// Runs episodes in parallel on `threads` threads (≤ 0: all cores); `done(k, episode)` is called
+/// (serialised) as each finishes. Results in input order.
+std::vector<CapEpisode> run_cap_episodes(
+    const std::vector<CapTaskSettings>& settings, int threads,
+    const std::function<void(int, const CapEpisode&)>& done = {});
 
 /// Runs one episode (deterministic).
 /// @throws InvalidArgument on non-positive radii, times, spacing or grip, friction < 0.
