@@ -133,30 +133,26 @@ Script read_script(const std::filesystem::path& path) {
 
 Script default_pickup_script(const std::string& garment, Hand hand) {
   Script s;
-  auto wait = [](double d) {
+  auto action = [&](ScriptAction::Kind kind, double duration) {
     ScriptAction a;
-    a.kind = ScriptAction::Kind::Wait;
-    a.duration = d;
+    a.kind = kind;
+    a.hand = hand;
+    a.duration = duration;
     return a;
   };
+  auto wait = [&](double d) { return action(ScriptAction::Kind::Wait, d); };
   auto posture = [&](HandPosture p, double d) {
-    ScriptAction a;
-    a.kind = ScriptAction::Kind::Posture;
-    a.hand = hand;
+    ScriptAction a = action(ScriptAction::Kind::Posture, d);
     a.posture = p;
-    a.duration = d;
     return a;
   };
   auto move = [&](double dz, double d) {
-    ScriptAction a;
-    a.kind = ScriptAction::Kind::Move;
-    a.hand = hand;
+    ScriptAction a = action(ScriptAction::Kind::Move, d);
     a.garment = garment;
     a.opening = "rim";
     a.offset = Eigen::Vector3d(0, 0, dz);
     a.approach = Eigen::Vector3d(0, 0, -1);
     a.orientation = Eigen::Vector3d(0, 1, 0);
-    a.duration = d;
     return a;
   };
   s.actions = {wait(0.4),        posture(HandPosture::PreGrasp, 0.1),
