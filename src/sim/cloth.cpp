@@ -1,5 +1,7 @@
 #include "hemline/sim/cloth.hpp"
 
+#include <functional>
+
 #include <cmath>
 #include <numbers>
 
@@ -383,12 +385,17 @@ int Cloth::grasp(const Eigen::Isometry3d& pinch, double reach, double max_force)
   require(std::isfinite(max_force) && max_force > 0, "Cloth::grasp: max_force = ", max_force,
           " must be > 0");
   require(pinch.matrix().allFinite(), "Cloth::grasp: the pinch pose is not finite");
+  const Eigen::Vector3d p = pinch.translation();
+  return attach(pinch, max_force, [&](const Vector3d& x) { return (x - p).norm() <= reach; });
+}
+
+int Cloth::attach(const Eigen::Isometry3d& pinch, double max_force,
+                  const std::function<bool(const Vector3d&)>& held) {
   Grasp g;
   g.pinch = pinch;
   g.max_force = max_force;
-  const Eigen::Vector3d p = pinch.translation();
   for (std::size_t i = 0; i < x_.size(); ++i) {
-    if (w_[i] == 0 || grasped_by_[i] >= 0 || (x_[i] - p).norm() > reach) continue;
+    if (w_[i] == 0 || grasped_by_[i] >= 0 || !held(x_[i])) continue;
     g.particles.push_back(static_cast<int>(i));
     g.local.push_back(pinch.inverse() * x_[i]);
   }
@@ -402,6 +409,61 @@ int Cloth::grasp(const Eigen::Isometry3d& pinch, double reach, double max_force)
   g.status.particles = static_cast<int>(g.particles.size());
   grasps_.push_back(std::move(g));
   return id;
+}
+
+namespace {
+// Closest points of segments p0–p1 and q0–q1 (Ericson, Real-Time Collision Detection 5.1.9).
+void closest_points(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1,
+                    Vector3d& cp, Vector3d& cq) {
+  const Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a <= 1e-18 && e <= 1e-18) {
+    s = t = 0;
+  } else if (a <= 1e-18) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-18) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), den = a * e - b * b;
+      s = den > 1e-18 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  cp = p0 + s * d1;
+  cq = q0 + t * d2;
+}
+}  // namespace
+
+int Cloth::grasp_between(const CapsuleShape& thumb, const CapsuleShape& finger,
+                         const Eigen::Isometry3d& pinch, double max_gap, double max_force) {
+  validate(Shape{thumb});
+  validate(Shape{finger});
+  require(std::isfinite(max_gap) && max_gap >= 0, "Cloth::grasp_between: max_gap = ", max_gap,
+          " must be >= 0");
+  require(std::isfinite(max_force) && max_force > 0,
+          "Cloth::grasp_between: max_force = ", max_force, " must be > 0");
+  require(pinch.matrix().allFinite(), "Cloth::grasp_between: the pinch pose is not finite");
+  Vector3d ct, cf;
+  closest_points(thumb.a, thumb.b, finger.a, finger.b, ct, cf);
+  const double gap = (ct - cf).norm() - thumb.radius - finger.radius;
+  if (gap > max_gap) return -1;  // the hand is not closed
+  // Between the fingers: touching both, i.e. within the gap (plus the cloth's thickness) of
+  // each finger's surface.
+  const double w = std::max(gap, 0.0) + mat_.thickness;
+  const Shape t{thumb}, f{finger};
+  return attach(pinch, max_force, [&](const Vector3d& x) {
+    return closest_surface_point(t, x).distance <= w && closest_surface_point(f, x).distance <= w;
+  });
 }
 
 void Cloth::check_grasp(int id) const {

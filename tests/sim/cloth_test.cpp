@@ -265,6 +265,52 @@ TEST(Cloth, GraspHoldsBelowItsMaximumForceAndSlipsAbove) {
   EXPECT_INVALID(c.grasp_status(7), "grasp id 7");
 }
 
+// The finger pair: a hanging sheet's top edge between thumb and forefinger capsules is held when
+// the fingers are closed and carried up; with the fingers open nothing is attached.
+TEST(Cloth, FingerPairHoldsWhatIsBetweenThem) {
+  Eigen::Isometry3d upright = Eigen::Isometry3d::Identity();
+  upright.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitX()).toRotationMatrix();
+  upright.translation() = Vec3(0, 0, 0.5);
+  const TriangleMesh m = sheet(0.2, 0.2, 0.02, upright);  // top edge at z = 0.6, in the y = 0 plane
+  auto fingers = [](double gap_y, double z) {
+    // Thumb behind the sheet, forefinger in front, both along x over 4 cm of the top edge.
+    const double r = 0.009, off = r + 0.5 * gap_y;
+    return std::pair{CapsuleShape{{-0.02, -off, z}, {0.02, -off, z}, r},
+                     CapsuleShape{{-0.02, off, z}, {0.02, off, z}, r}};
+  };
+  Eigen::Isometry3d pinch = Eigen::Isometry3d::Identity();
+  pinch.translation() = Vec3(0, 0, 0.595);
+  {
+    Cloth c(m, knit_material());
+    const auto [thumb, finger] = fingers(0.001, 0.595);  // closed: 1 mm between the surfaces
+    const int id = c.grasp_between(thumb, finger, pinch, 0.004, 5.0);
+    ASSERT_GE(id, 0);
+    // Only the particles of the top row between the fingers (x in [−3, 3] cm).
+    const GraspStatus st = c.grasp_status(id);
+    EXPECT_GE(st.particles, 3);
+    EXPECT_LE(st.particles, 5);
+    for (int s = 0; s < 120; ++s) {
+      pinch.translation().z() = 0.595 + 0.1 * s / 120.0;  // lifted by 10 cm
+      c.move_grasp(id, pinch);
+      c.step(1.0 / 240);
+    }
+    EXPECT_TRUE(c.grasp_status(id).active);
+    double top = -1;
+    for (const auto& p : c.positions()) top = std::max(top, p.z());
+    EXPECT_NEAR(top, 0.695, 0.01);
+  }
+  {
+    Cloth c(m, knit_material());
+    const auto [thumb, finger] = fingers(0.03, 0.595);  // open hand: 3 cm apart
+    EXPECT_EQ(c.grasp_between(thumb, finger, pinch, 0.004, 5.0), -1);
+    const auto [t2, f2] = fingers(0.001, 0.3);  // closed, but nothing between them
+    EXPECT_EQ(c.grasp_between(t2, f2, pinch, 0.004, 5.0), -1);
+    EXPECT_INVALID(c.grasp_between(t2, f2, pinch, -1, 5.0), "max_gap");
+    EXPECT_INVALID(c.grasp_between(CapsuleShape{{0, 0, 0}, {0, 0, 0.1}, -1}, f2, pinch, 0.004, 5.0),
+                   "");
+  }
+}
+
 TEST(Cloth, DrapesOverTheScannedHeadWithoutEnteringIt) {
   HEMLINE_REQUIRE_SHARED_DATA(data);
   TriangleMesh head = io::read_obj(data / "head-scan-leeperrysmith/LeePerrySmith.obj");

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "hemline/core/mesh.hpp"
@@ -97,6 +98,16 @@ class Cloth {
   /// not an error).
   /// @throws InvalidArgument if reach ≤ 0 or max_force ≤ 0 or either is not finite.
   int grasp(const Eigen::Isometry3d& pinch, double reach, double max_force);
+  /// A kinematic finger pair closing on the cloth (thesis 6.3.3: the cap held between thumb and
+  /// forefinger): attaches every free particle between the two capsules — within the gap between
+  /// their surfaces (plus the cloth thickness) of both — to the frame `pinch` (as grasp()). Returns
+  /// −1 (a result, not an error) when the fingers' surfaces are more than `max_gap` apart (the hand
+  /// is not closed) or nothing is between them. The capsules themselves are not colliders (add them
+  /// with add_collider).
+  /// @throws InvalidArgument for invalid capsules, max_gap < 0, max_force ≤ 0 or a non-finite
+  /// pinch.
+  int grasp_between(const CapsuleShape& thumb, const CapsuleShape& finger,
+                    const Eigen::Isometry3d& pinch, double max_gap, double max_force);
   /// Moves a grasp's pinch frame (the attached particles follow in the next step).
   void move_grasp(int id, const Eigen::Isometry3d& pinch);
   /// Opens a grasp: its particles are released.
@@ -148,6 +159,9 @@ class Cloth {
   void self_collide();
   void build_self_collision_pairs(double radius);
   void check_grasp(int id) const;
+  /// Attaches the free particles for which `held` is true to a new grasp; −1 if there is none.
+  int attach(const Eigen::Isometry3d& pinch, double max_force,
+             const std::function<bool(const Eigen::Vector3d&)>& held);
   void project_contacts(bool first, StepReport& report);
 
   TriangleMesh rest_;
