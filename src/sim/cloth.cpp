@@ -166,6 +166,8 @@ int Cloth::add_collider(const Shape& shape) {
   validate(shape);
   colliders_.push_back(shape);
   collider_bounds_.push_back(bounding_sphere(shape));
+  collider_motion_.push_back(Eigen::Isometry3d::Identity());
+  collider_moving_.push_back(0);
   return static_cast<int>(colliders_.size()) - 1;
 }
 
@@ -175,6 +177,17 @@ void Cloth::set_collider(int index, const Shape& shape) {
   validate(shape);
   colliders_[index] = shape;
   collider_bounds_[index] = bounding_sphere(shape);
+  collider_motion_[index] = Eigen::Isometry3d::Identity();
+  collider_moving_[index] = 0;
+}
+
+void Cloth::move_collider(int index, const Eigen::Isometry3d& T) {
+  require(index >= 0 && index < static_cast<int>(colliders_.size()), "Cloth::move_collider: index ",
+          index, " outside [0, ", colliders_.size(), ")");
+  colliders_[index] = transformed(colliders_[index], T);
+  collider_bounds_[index] = bounding_sphere(colliders_[index]);
+  collider_motion_[index] = T * collider_motion_[index];
+  collider_moving_[index] = 1;
 }
 
 void Cloth::set_pinned(int i, bool pinned) {
@@ -208,6 +221,7 @@ void Cloth::project_contacts(bool first, StepReport& report) {
   if (first) {
     contact_depth_.assign(n, 0.0);
     contact_normal_.resize(n);
+    contact_collider_.assign(n, -1);
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (w_[i] == 0) continue;
@@ -224,12 +238,16 @@ void Cloth::project_contacts(bool first, StepReport& report) {
       if (depth > contact_depth_[i]) {
         contact_depth_[i] = depth;
         contact_normal_[i] = sp.normal;
+        contact_collider_[i] = static_cast<int>(c);
       }
     }
     if (first || contact_depth_[i] == 0) continue;
     ++report.contacts;
     const Vector3d& nrm = contact_normal_[i];
-    const Vector3d step = x_[i] - prev_[i];
+    Vector3d step = x_[i] - prev_[i];
+    // Relative to a moving collider's surface (its motion of this step, per substep).
+    if (const int c = contact_collider_[i]; c >= 0 && collider_moving_[c])
+      step -= (collider_motion_[c] * x_[i] - x_[i]) / opt_.substeps;
     const Vector3d tangential = step - step.dot(nrm) * nrm;
     const double t = tangential.norm();
     if (t < mat_.friction_static * contact_depth_[i]) {
@@ -370,6 +388,8 @@ StepReport Cloth::step(double dt) {
       release(static_cast<int>(id));
     }
   }
+  for (auto& m : collider_motion_) m.setIdentity();  // a motion applies to one step
+  collider_moving_.assign(colliders_.size(), 0);
   for (std::size_t i = 0; i < x_.size() && r.finite; ++i)
     r.finite = x_[i].allFinite() && v_[i].allFinite();
   if (!r.finite) {

@@ -350,4 +350,36 @@ BoundingSphere bounding_sphere(const Shape& shape) {
       shape);
 }
 
+Shape transformed(const Shape& shape, const Eigen::Isometry3d& T) {
+  const Eigen::Matrix3d R = T.linear();
+  require(T.matrix().allFinite() &&
+              (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9 &&
+              R.determinant() > 0,
+          "transformed: the motion must be a finite rigid transform");
+  return std::visit(
+      [&](const auto& s) -> Shape {
+        using S = std::decay_t<decltype(s)>;
+        S t = s;
+        if constexpr (std::is_same_v<S, PlaneShape>) {
+          const Vec3 n = R * s.normal;
+          t.normal = n;
+          t.offset = n.dot(T * (s.normal * (s.offset / s.normal.squaredNorm())));
+        } else if constexpr (std::is_same_v<S, SphereShape>) {
+          t.center = T * s.center;
+        } else if constexpr (std::is_same_v<S, CapsuleShape> || std::is_same_v<S, CylinderShape>) {
+          t.a = T * s.a;
+          t.b = T * s.b;
+        } else if constexpr (std::is_same_v<S, BoxShape>) {
+          t.pose = T * s.pose;
+        } else if constexpr (std::is_same_v<S, EllipsoidShape>) {
+          t.center = T * s.center;
+          t.axes = R * s.axes;
+        } else {
+          fail("transformed: mesh colliders are static (build a new MeshCollider instead)");
+        }
+        return t;
+      },
+      shape);
+}
+
 }  // namespace hemline::sim

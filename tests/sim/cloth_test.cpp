@@ -311,6 +311,49 @@ TEST(Cloth, FingerPairHoldsWhatIsBetweenThem) {
   }
 }
 
+// A moving support carries the cloth by friction (move_collider); a support that is only
+// teleported (set_collider) slides away under it.
+TEST(Cloth, MovingColliderCarriesTheClothByFriction) {
+  const TriangleMesh m =
+      sheet(0.1, 0.1, 0.02, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.005)));
+  const BoxShape support{Eigen::Isometry3d(Eigen::Translation3d(0, 0, -0.05)), {0.3, 0.3, 0.05}};
+  auto centroid = [](const Cloth& c) {
+    Vec3 s = Vec3::Zero();
+    for (const auto& p : c.positions()) s += p;
+    return Vec3(s / static_cast<double>(c.positions().size()));
+  };
+  for (const bool carried : {true, false}) {
+    Cloth c(m, knit_material());
+    const int id = c.add_collider(support);
+    for (int s = 0; s < 60; ++s) c.step(1.0 / 240);  // settle
+    const double x0 = centroid(c).x();
+    BoxShape moved = support;
+    for (int s = 0; s < 240; ++s) {  // 1 s at 0.1 m/s along +x
+      const Eigen::Isometry3d T(Eigen::Translation3d(0.1 / 240, 0, 0));
+      if (carried) {
+        c.move_collider(id, T);
+      } else {
+        moved.pose = T * moved.pose;
+        c.set_collider(id, moved);
+      }
+      c.step(1.0 / 240);
+    }
+    const double dx = centroid(c).x() - x0;
+    if (carried) {
+      EXPECT_NEAR(dx, 0.1, 0.01);
+    } else {
+      EXPECT_LT(std::abs(dx), 0.01);
+    }
+    EXPECT_GT(centroid(c).z(), 0.0);  // still on top
+  }
+  Cloth c(m, knit_material());
+  EXPECT_INVALID(c.move_collider(3, Eigen::Isometry3d::Identity()), "index 3");
+  const int id = c.add_collider(SphereShape{});
+  Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
+  bad.linear() *= 2;
+  EXPECT_INVALID(c.move_collider(id, bad), "rigid");
+}
+
 TEST(Cloth, DrapesOverTheScannedHeadWithoutEnteringIt) {
   HEMLINE_REQUIRE_SHARED_DATA(data);
   TriangleMesh head = io::read_obj(data / "head-scan-leeperrysmith/LeePerrySmith.obj");

@@ -142,5 +142,30 @@ TEST(Colliders, MeshColliderMatchesBruteForceOnTheScannedHead) {
   EXPECT_INVALID(MeshCollider(head, 0), "search_radius");
 }
 
+// A moved shape is the same shape: distances at moved points equal the original's.
+TEST(Colliders, TransformedShapesKeepTheirDistances) {
+  const Eigen::Isometry3d T =
+      Eigen::Translation3d(0.1, -0.2, 0.3) * Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized());
+  const std::vector<Shape> shapes{PlaneShape{Vec3(0, 0.6, 0.8), 0.2},
+                                  SphereShape{{0.1, 0, 0}, 0.2},
+                                  CapsuleShape{{0, 0, 0}, {0.1, 0.2, 0}, 0.03},
+                                  CylinderShape{{0, 0, 0}, {0, 0, 0.2}, 0.05},
+                                  BoxShape{Eigen::Isometry3d::Identity(), {0.1, 0.2, 0.3}},
+                                  EllipsoidShape{}};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-0.4, 0.4);
+  for (const Shape& s : shapes) {
+    const Shape t = transformed(s, T);
+    for (int k = 0; k < 50; ++k) {
+      const Vec3 x(U(rng), U(rng), U(rng));
+      EXPECT_NEAR(closest_surface_point(t, T * x).distance, closest_surface_point(s, x).distance,
+                  1e-9);
+    }
+  }
+  Eigen::Isometry3d scale = Eigen::Isometry3d::Identity();
+  scale.linear() *= 2;
+  EXPECT_INVALID(transformed(SphereShape{}, scale), "rigid");
+}
+
 }  // namespace
 }  // namespace hemline::sim

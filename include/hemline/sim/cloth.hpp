@@ -80,7 +80,13 @@ class Cloth {
 
   /// Static or kinematic collision shape (index returned; update with set_collider).
   int add_collider(const Shape& shape);
+  /// Replaces a collider (a teleport: friction sees it at rest).
   void set_collider(int index, const Shape& shape);
+  /// Moves a kinematic collider by the rigid motion T (world frame) over the next step: the shape
+  /// is placed at once, and the friction of that step acts on the cloth's motion relative to the
+  /// collider's surface (T x − x spread over the substeps), so a moving support carries the cloth.
+  /// @throws InvalidArgument for an index out of range, a non-rigid T or a mesh collider.
+  void move_collider(int index, const Eigen::Isometry3d& T);
   /// Pins particle i at its current position (inverse mass 0), or releases it.
   void set_pinned(int i, bool pinned);
   /// Changes gravity (e.g. to tilt the scene in a firmness test).
@@ -173,6 +179,9 @@ class Cloth {
   std::vector<Hinge> hinges_;
   std::vector<Shape> colliders_;
   std::vector<BoundingSphere> collider_bounds_;
+  std::vector<Eigen::Isometry3d> collider_motion_;  ///< this step's motion per collider
+  std::vector<int> contact_collider_;               ///< collider of the deepest contact
+  std::vector<char> collider_moving_;               ///< motion ≠ identity this step
   std::vector<double> edge_inv_den_,
       hinge_inv_den_;  ///< per step (see step())  ///< cheap rejection before the exact query
   std::vector<Grasp> grasps_;

@@ -88,6 +88,9 @@ struct BoundingSphere {
   double radius = std::numeric_limits<double>::infinity();
 };
 BoundingSphere bounding_sphere(const Shape& shape);
+/// The shape moved by the rigid motion T (world frame).
+/// @throws InvalidArgument for a mesh shape (mesh colliders are static) or a non-rigid T.
+Shape transformed(const Shape& shape, const Eigen::Isometry3d& T);
 /// @throws InvalidArgument on non-finite parameters, radii ≤ 0, a zero-length axis or normal, or
 ///   non-orthonormal ellipsoid axes.
 void validate(const Shape& shape);
