@@ -1,5 +1,5 @@
-// Small numeric helpers for the per-pixel loops of the renderer and the virtual Kinect. std::floor
-// is a library call without SSE4.1 (the default x86-64 target) and dominated those loops.
+// Small numeric helpers of the simulator's inner loops (renderer, virtual Kinect): std::floor is a
+// library call without SSE4.1 (the default x86-64 target) and dominated those loops; one hash.
 #pragma once
 
 #include <cmath>
@@ -18,9 +18,13 @@ inline int round_to_int(double x) {
   return floor_to_int(x + 0.5);
 }
 
-/// acos for x ∈ [0, 1] (Abramowitz & Stegun 4.4.45, |error| ≤ 7e-5 rad).
-inline double fast_acos(double x) {
-  return std::sqrt(1 - x) * (1.5707288 + x * (-0.2121144 + x * (0.0742610 - 0.0187293 * x)));
+/// SplitMix64 (Steele, Lea & Flood 2014): a 64-bit mixing hash, the counter-based random source
+/// of the virtual Kinect and the per-frame seeds of recordings.
+inline std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
 }
 
 }  // namespace hemline::sim::detail

@@ -12,19 +12,12 @@
 namespace hemline::sim {
 namespace {
 
-using detail::fast_acos;
 using detail::floor_to_int;
 using detail::round_to_int;
+using detail::splitmix64;
 constexpr double kHalfPi = 1.5707963267948966;
 constexpr int kCos = 4096;       // cos θ table resolution
 constexpr double kZStep = 5e-4;  // depth table resolution (m), linearly interpolated
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
 
 // Standard normal quantiles at (k + ½)/N, built once by bisection on erfc; a uniform u ∈ [0, 1)
 // maps to a normal deviate by linear interpolation (tails end at ±3.9σ).

@@ -51,12 +51,6 @@ Texture texture(const json& j, const Texture& fallback, const std::string& where
   return t;
 }
 
-Texture solid(Rgb8 c) {
-  Texture t;
-  t.color = c;
-  return t;
-}
-
 Eigen::Matrix3d yaw(double deg) {
   return Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
@@ -86,7 +80,7 @@ SceneObject parse_object(const json& j, const std::string& where,
   o.type = get_string(j, "type", where);
   o.name = j.contains("name") ? get_string(j, "name", where) : o.type;
   const std::string w = where + " ('" + o.name + "')";
-  o.texture = solid(Rgb8{225, 225, 215});
+  o.texture = Texture::solid(Rgb8{225, 225, 215});
   if (o.type == "ellipsoid") {
     check_keys(j, {"name", "type", "center", "radii", "yaw_deg", "texture"}, w);
     o.shapes.push_back(EllipsoidShape{get_vec3(j, "center", w), yaw(number_or(j, "yaw_deg", 0, w)),
@@ -116,7 +110,7 @@ SceneObject parse_object(const json& j, const std::string& where,
     require(wall > 0 && 2 * wall < size.minCoeff(), w, ": basket wall ", wall,
             " must be > 0 and thinner than half the basket");
     o.shapes = basket(get_vec3(j, "center", w), size, wall, number_or(j, "yaw_deg", 0, w));
-    o.texture = solid(Rgb8{170, 120, 60});
+    o.texture = Texture::solid(Rgb8{170, 120, 60});
   } else if (o.type == "mesh") {
     check_keys(j, {"name", "type", "file", "position", "scale", "yaw_deg", "texture"}, w);
     const auto path = resolve_scene_path(get_string(j, "file", w), base_dir);
@@ -174,13 +168,7 @@ GarmentPlacement parse_garment(const json& j, const std::string& where) {
   require(mat == "knit" || mat == "woven", w, ": material '", mat,
           "' is unknown; allowed: knit, woven");
   g.material = mat == "knit" ? knit_material() : woven_material();
-  Texture t;
-  t.kind = TextureKind::Stripes;
-  t.color = Rgb8{200, 40, 50};
-  t.color2 = Rgb8{235, 225, 210};
-  t.scale = 0.04;
-  t.axis = Eigen::Vector3d::UnitY();
-  g.texture = j.contains("texture") ? texture(j.at("texture"), t, w + ".texture") : t;
+  if (j.contains("texture")) g.texture = texture(j.at("texture"), g.texture, w + ".texture");
   return g;
 }
 
@@ -232,29 +220,25 @@ void SceneDescription::validate() const {
 
 SceneDescription default_scene() {
   SceneDescription s;
-  s.table_texture = solid(Rgb8{22, 22, 24});
-  s.robot_base = Eigen::Translation3d(-0.62, 0, -0.2) * Eigen::Isometry3d::Identity();
   SceneObject stand{"stand",
                     "cylinder",
                     {CylinderShape{{0.12, 0.32, 0}, {0.12, 0.32, 0.14}, 0.015}},
-                    solid(Rgb8{90, 70, 50})};
+                    Texture::solid(Rgb8{90, 70, 50})};
   SceneObject head{
       "head",
       "ellipsoid",
       {EllipsoidShape{{0.12, 0.32, 0.24}, Eigen::Matrix3d::Identity(), {0.075, 0.09, 0.1}}},
-      solid(Rgb8{235, 235, 228})};
+      Texture::solid(Rgb8{235, 235, 228})};
   SceneObject rod{"rod",
                   "capsule",
                   {CapsuleShape{{0.25, -0.45, 0.012}, {0.25, -0.15, 0.012}, 0.012}},
-                  solid(Rgb8{150, 150, 160})};
+                  Texture::solid(Rgb8{150, 150, 160})};
   SceneObject bask{"basket", "basket", basket({0.2, -0.32, 0.04}, {0.16, 0.12, 0.08}, 0.006, 0),
-                   solid(Rgb8{170, 120, 60})};
+                   Texture::solid(Rgb8{170, 120, 60})};
   s.objects = {stand, head, rod, bask};
   s.candy.count = 8;
   s.candy.center = Eigen::Vector3d(0.2, -0.32, 0.12);
   s.candy.half_size = Eigen::Vector3d(0.04, 0.025, 0.03);
-  s.candy.texture.kind = TextureKind::Patches;
-  s.candy.texture.scale = 0.03;
   GarmentPlacement cap;
   cap.name = "cap";
   cap.kind = GarmentKind::KnitCap;
@@ -263,11 +247,6 @@ SceneDescription default_scene() {
   cap.position = Eigen::Vector2d(-0.05, 0.0);
   cap.yaw_deg = 90;        // the rim faces the camera
   cap.drop_height = 0.06;  // dropped onto the table, then picked up
-  cap.texture.kind = TextureKind::Stripes;
-  cap.texture.color = Rgb8{200, 40, 50};
-  cap.texture.color2 = Rgb8{235, 225, 210};
-  cap.texture.scale = 0.04;
-  cap.texture.axis = Eigen::Vector3d::UnitY();
   s.garments = {cap};
   return s;
 }
@@ -279,8 +258,6 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
              source);
   SceneDescription s;
   s.source = source;
-  s.table_texture = solid(Rgb8{22, 22, 24});
-  s.robot_base = Eigen::Translation3d(-0.62, 0, -0.2) * Eigen::Isometry3d::Identity();
   if (j.contains("table")) {
     const json& t = j.at("table");
     const std::string w = source + ": table";
@@ -344,8 +321,6 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
     s.candy.radius = number_or(c, "radius", s.candy.radius, w);
     if (c.contains("center")) s.candy.center = get_vec3(c, "center", w);
     if (c.contains("half_size")) s.candy.half_size = get_vec3(c, "half_size", w);
-    s.candy.texture.kind = TextureKind::Patches;
-    s.candy.texture.scale = 0.03;
     if (c.contains("texture")) s.candy.texture = texture(c.at("texture"), s.candy.texture, w);
   }
   if (j.contains("garments")) {

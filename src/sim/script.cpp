@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "../io/json_util.hpp"
+#include "fast_math.hpp"
 #include "hemline/core/error.hpp"
 #include "hemline/io/image_io.hpp"
 #include "hemline/io/sequence.hpp"
@@ -27,11 +28,10 @@ double positive(const json& j, const char* key, double fallback, const std::stri
   return d;
 }
 
-std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
-  std::uint64_t x = a * 0x9e3779b97f4a7c15ULL + b + 0x632be59bd9b4e019ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
+// The noise seed of frame `frame` of a recording seeded `seed`.
+std::uint64_t frame_seed(std::uint64_t seed, std::uint64_t frame) {
+  return detail::splitmix64(seed * 0x9e3779b97f4a7c15ULL + frame +
+                            (0x632be59bd9b4e019ULL - 0x9e3779b97f4a7c15ULL));
 }
 
 // Colour for an id (labels preview).
@@ -177,7 +177,7 @@ RecordSummary record_sequence(Workcell& cell, const Script& script,
   KinectCapture cap;
   auto record_frame = [&]() {
     if (frame >= sum.resumed) {
-      cell.capture(mix(opt.seed, static_cast<std::uint64_t>(frame)), cap);
+      cell.capture(frame_seed(opt.seed, static_cast<std::uint64_t>(frame)), cap);
       const std::string stem = frame_stem(static_cast<int>(writer.size()));
       io::write_label_png(dir / (stem + "_objects.png"), cap.truth.object_id);
       io::write_label_png(dir / (stem + "_elements.png"), cap.truth.element_id);
@@ -247,7 +247,9 @@ RecordSummary record_sequence(Workcell& cell, const Script& script,
               {"script", script.source},
               {"events", sum.events},
               {"final_state", json::parse(sum.final_state_json)}};
-  std::ofstream(dir / "record.json") << out.dump(2) << "\n";
+  std::ofstream rec(dir / "record.json");
+  rec << out.dump(2) << "\n";
+  require(rec.good(), (dir / "record.json").string(), ": cannot write the recording summary");
   return sum;
 }
 

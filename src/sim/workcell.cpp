@@ -49,12 +49,6 @@ void append(RenderMesh& into, const TriangleMesh& m) {
     into.triangles.emplace_back(t + Eigen::Vector3i::Constant(base));
 }
 
-Texture solid(Rgb8 c) {
-  Texture t;
-  t.color = c;
-  return t;
-}
-
 }  // namespace
 
 Workcell::Workcell(SceneDescription scene, std::uint64_t seed) : scene_(std::move(scene)) {
@@ -83,7 +77,7 @@ void Workcell::build_static() {
       render_mesh(shape_mesh(table), "table", kTableId, scene_.table_texture));
   static_meshes_.meshes.push_back(
       render_mesh(shape_mesh(PlaneShape{Eigen::Vector3d::UnitZ(), kFloorZ}, 8, 4.0), "floor",
-                  kFloorId, solid(Rgb8{110, 100, 90})));
+                  kFloorId, Texture::solid(Rgb8{110, 100, 90})));
   for (const auto& o : scene_.objects) {
     const auto id = static_cast<std::uint32_t>(names_.size());
     names_.push_back(o.name);
@@ -311,7 +305,7 @@ RenderScene Workcell::render_scene() const {
     RenderMesh rm;
     rm.name = "robot";
     rm.object_id = kRobotId;
-    rm.texture = solid(Rgb8{150, 155, 165});
+    rm.texture = Texture::solid(Rgb8{150, 155, 165});
     for (const auto& p : robot_->collision_primitives())
       if (const auto shape = primitive_shape(p)) append(rm, shape_mesh(*shape, 12));
     s.meshes.push_back(std::move(rm));

@@ -37,6 +37,26 @@ struct Texture {
   std::uint32_t seed = 0;
   /// @throws InvalidArgument (naming `who`) for scale ≤ 0 or non-finite, or a zero axis.
   void validate(const std::string& who) const;
+  static Texture solid(Rgb8 c) {
+    Texture t;
+    t.color = c;
+    return t;
+  }
+  static Texture stripes(Rgb8 a, Rgb8 b, double period, const Eigen::Vector3d& along) {
+    Texture t;
+    t.kind = TextureKind::Stripes;
+    t.color = a;
+    t.color2 = b;
+    t.scale = period;
+    t.axis = along;
+    return t;
+  }
+  static Texture patches(double cell) {
+    Texture t;
+    t.kind = TextureKind::Patches;
+    t.scale = cell;
+    return t;
+  }
 };
 Rgb8 texture_color(const Texture& texture, const Eigen::Vector3d& tex_coord);
 

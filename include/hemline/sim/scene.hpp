@@ -5,7 +5,7 @@
 //   {"table": {"half_size": [0.4, 0.6], "texture": {"kind": "solid", "color": [20, 20, 20]}},
 //    "kinect": {"target": [0, 0, 0], "distance": 1.1, "elevation_deg": 45, "azimuth_deg": 0,
 //               "noise": true},
-//    "robot": {"urdf": "data/robot/bimanual.urdf", "base": [-0.55, 0, -0.25], "yaw_deg": 0,
+//    "robot": {"urdf": "data/robot/bimanual.urdf", "base": [-0.62, 0, -0.2], "yaw_deg": 0,
 //              "joints": {...}, "grip_force": 10, "grasp_reach": 0.015} | false,
 //    "objects": [{"name": "head", "type": "ellipsoid", "center": [..], "radii": [..]},
 //                {"name": "scan", "type": "mesh", "file": "head.obj", "position": [..],
@@ -59,7 +59,8 @@ struct GarmentPlacement {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< on the table (pattern centre)
   double yaw_deg = 0;
   double drop_height = 0;  ///< m above lying flat: the garment is dropped and settles
-  Texture texture;
+  Texture texture =
+      Texture::stripes({200, 40, 50}, {235, 225, 210}, 0.04, Eigen::Vector3d::UnitY());
 };
 
 struct CandySettings {
@@ -67,18 +68,18 @@ struct CandySettings {
   double radius = 0.012;
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< region the candy is dropped from
   Eigen::Vector3d half_size = Eigen::Vector3d(0.05, 0.05, 0.02);
-  Texture texture;
+  Texture texture = Texture::patches(0.03);
 };
 
 struct SceneDescription {
   Eigen::Vector2d table_half_size{0.4, 0.6};
-  Texture table_texture;  ///< default: plain black (thesis 4.2.3)
+  Texture table_texture = Texture::solid({22, 22, 24});  ///< plain black (thesis 4.2.3)
   KinectSettings kinect;
   Eigen::Vector3d kinect_target = Eigen::Vector3d::Zero();
   double kinect_distance = 1.1, kinect_elevation_deg = 45, kinect_azimuth_deg = 0;
   bool robot = true;
   std::filesystem::path urdf;  ///< empty: the project's data/robot/bimanual.urdf
-  Eigen::Isometry3d robot_base = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d robot_base{Eigen::Translation3d(-0.62, 0, -0.2)};  ///< behind the table
   JointState robot_joints;
   double grip_force = 10.0;    ///< N per hand
   double grasp_reach = 0.015;  ///< m
