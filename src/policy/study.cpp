@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "hemline/core/error.hpp"
+#include "hemline/core/hash.hpp"
 
 namespace hemline::policy {
 
@@ -26,13 +27,6 @@ std::uint64_t fnv1a(const std::string& s) {
     h *= 1099511628211ULL;
   }
   return h;
-}
-
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
 }
 
 std::string geometry_text(const ToyGeometry& g) {
@@ -89,7 +83,7 @@ SessionResult run_session(const ToyGeometry& geometry, const LearnerSettings& s,
   co.seed = seed;
   co.bounds = Bounds{Vector::Zero(n), Vector::Constant(n, kPi / 2)};
   SurrogateCmaes es(Vector::Constant(n, s.phi_init), s.sigma0, co, s.surrogate);
-  std::mt19937_64 rng(splitmix(seed ^ 0xD1B54A32D192ED03ULL));
+  std::mt19937_64 rng(splitmix64(seed ^ 0xD1B54A32D192ED03ULL));
   SessionResult r;
   std::vector<double> values;
   while (true) {
@@ -272,7 +266,7 @@ std::vector<VariantResult> run_study(const std::vector<StudyVariant>& variants,
         if (t >= static_cast<long>(todo.size())) break;
         const auto [k, s] = todo[t];
         const std::uint64_t seed =
-            splitmix(fnv1a(keys[k]) ^ splitmix(static_cast<std::uint64_t>(s)));
+            splitmix64(fnv1a(keys[k]) ^ splitmix64(static_cast<std::uint64_t>(s)));
         const SessionResult r = run_session(geometry, *key_settings[k], seed);
         std::lock_guard lock(mu);
         res[k][s] = r;

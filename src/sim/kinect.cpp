@@ -8,13 +8,13 @@
 
 #include "fast_math.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/core/hash.hpp"
 
 namespace hemline::sim {
 namespace {
 
 using detail::floor_to_int;
 using detail::round_to_int;
-using detail::splitmix64;
 constexpr double kHalfPi = 1.5707963267948966;
 constexpr int kCos = 4096;       // cos θ table resolution
 constexpr double kZStep = 5e-4;  // depth table resolution (m), linearly interpolated

@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "../io/json_util.hpp"
-#include "fast_math.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/core/hash.hpp"
 #include "hemline/io/image_io.hpp"
 #include "hemline/io/sequence.hpp"
 
@@ -30,8 +30,8 @@ double positive(const json& j, const char* key, double fallback, const std::stri
 
 // The noise seed of frame `frame` of a recording seeded `seed`.
 std::uint64_t frame_seed(std::uint64_t seed, std::uint64_t frame) {
-  return detail::splitmix64(seed * 0x9e3779b97f4a7c15ULL + frame +
-                            (0x632be59bd9b4e019ULL - 0x9e3779b97f4a7c15ULL));
+  return splitmix64(seed * 0x9e3779b97f4a7c15ULL + frame +
+                    (0x632be59bd9b4e019ULL - 0x9e3779b97f4a7c15ULL));
 }
 
 // Colour for an id (labels preview).
