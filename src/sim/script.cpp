@@ -199,8 +199,8 @@ RecordSummary record_sequence(Workcell& cell, const Script& script,
   auto advance_to = [&](double t_end) {
     while (cell.time() < t_end - 1e-9) {
       if (cell.time() >= next_frame - 1e-9) record_frame();
-      const double h = std::min({1.0 / 240, t_end - cell.time(), next_frame - cell.time()});
-      cell.step(std::max(h, 1e-6));
+      // Workcell::step splits this into control steps.
+      cell.step(std::max(std::min(t_end, next_frame) - cell.time(), 1e-6));
     }
   };
   auto event = [&](const std::string& e) {
@@ -228,7 +228,7 @@ RecordSummary record_sequence(Workcell& cell, const Script& script,
         }
         const double t_end = cell.time() + a.duration;
         advance_to(t_end);
-        while (cell.robot().hand_moving(a.hand)) advance_to(cell.time() + 1.0 / 240);
+        while (cell.robot().hand_moving(a.hand)) advance_to(cell.time() + Workcell::kControlStep);
         if (!cell.robot().motion_error(a.hand).empty())
           event(to_message(to_string(a.hand),
                            " hand: motion stopped: ", cell.robot().motion_error(a.hand)));

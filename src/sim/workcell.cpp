@@ -9,7 +9,6 @@
 namespace hemline::sim {
 namespace {
 
-constexpr double kControlDt = 1.0 / 240;  // s
 constexpr double kTableThickness = 0.03;
 constexpr double kFloorZ = -0.75;
 constexpr std::uint32_t kTableId = 1, kFloorId = 2, kRobotId = 3;
@@ -281,7 +280,7 @@ void Workcell::step(double dt) {
   require(std::isfinite(dt) && dt > 0, "Workcell::step: dt ", dt, " must be > 0");
   double left = dt;
   while (left > 1e-12) {
-    const double h = std::min(left, kControlDt);
+    const double h = std::min(left, kControlStep);
     if (robot_) robot_->advance(h);
     update_grasps();
     for (auto& g : garments_) g.cloth->step(h);
@@ -295,7 +294,7 @@ double Workcell::settle_motions(double max_s) {
   const double t0 = time_;
   while (robot_ && (robot_->hand_moving(Hand::Left) || robot_->hand_moving(Hand::Right)) &&
          time_ - t0 < max_s)
-    step(kControlDt);
+    step(kControlStep);
   return time_ - t0;
 }
 

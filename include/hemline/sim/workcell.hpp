@@ -33,6 +33,8 @@ struct GarmentState {
 
 class Workcell {
  public:
+  /// The control step (s): step(dt) runs in steps of at most this.
+  static constexpr double kControlStep = 1.0 / 240;
   /// Builds the scene and calls reset(seed). @throws InvalidArgument for an invalid scene.
   explicit Workcell(SceneDescription scene, std::uint64_t seed = 0);
   /// Restores the initial state: garments spread flat on the table (jittered by the seed),
