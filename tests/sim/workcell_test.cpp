@@ -10,30 +10,14 @@
 #include "hemline/io/image_io.hpp"
 #include "hemline/io/sequence.hpp"
 #include "hemline/sim/script.hpp"
+#include "test_util.hpp"
 
 using namespace hemline;
 using namespace hemline::sim;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hemline_workcell_" + name);
-  fs::remove_all(d);
-  return d;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidArgument& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
+using test::temp_dir;
 
 TEST(Workcell, DefaultSceneHasEverythingTheThesisSetupHas) {
   Workcell w(default_scene(), 0);
@@ -201,38 +185,26 @@ TEST(Workcell, RecordsTheKnitCapPickupAndLoadsItBack) {
 }
 
 TEST(Workcell, SceneJsonIsStrict) {
-  EXPECT_NE(error_of([] { parse_scene(R"({"tabel": {}})", "s.json"); }).find("allowed: table"),
-            std::string::npos);
-  EXPECT_NE(error_of([] {
-              parse_scene(R"({"objects": [{"type": "teapot"}]})", "s.json");
-            }).find("unknown object type 'teapot'"),
-            std::string::npos);
-  EXPECT_NE(
-      error_of([] { parse_scene(R"({"garments": [{"kind": "scarf"}]})", "s.json"); }).find("scarf"),
-      std::string::npos);
-  EXPECT_NE(error_of([] {
-              parse_scene(R"({"objects": [{"type": "sphere", "center": [0, 0], "radius": 1}]})",
-                          "s.json");
-            }).find("'center' must be an array of 3"),
-            std::string::npos);
-  EXPECT_NE(error_of([] {
-              parse_scene(R"({"objects": [{"type": "sphere", "center": [0, 0, 0], "radius": -1}]})",
-                          "s.json");
-            }),
-            "");
-  EXPECT_NE(error_of([] {
-              parse_scene(R"({"objects": [{"name": "cap", "type": "sphere", "center": [0, 0, 1],
+  EXPECT_INVALID(parse_scene(R"({"tabel": {}})", "s.json"), "allowed: table");
+  EXPECT_INVALID(parse_scene(R"({"objects": [{"type": "teapot"}]})", "s.json"),
+                 "unknown object type 'teapot'");
+  EXPECT_INVALID(parse_scene(R"({"garments": [{"kind": "scarf"}]})", "s.json"), "scarf");
+  EXPECT_INVALID(
+      parse_scene(R"({"objects": [{"type": "sphere", "center": [0, 0], "radius": 1}]})", "s.json"),
+      "'center' must be an array of 3");
+  EXPECT_INVALID(
+      parse_scene(R"({"objects": [{"type": "sphere", "center": [0, 0, 0], "radius": -1}]})",
+                  "s.json"),
+      "");
+  EXPECT_INVALID(parse_scene(R"({"objects": [{"name": "cap", "type": "sphere", "center": [0, 0, 1],
                             "radius": 0.1}], "garments": [{"kind": "knit_cap", "name": "cap"}]})",
-                          "s.json");
-            }).find("used twice"),
-            std::string::npos);
-  EXPECT_NE(error_of([] { parse_scene("{", "s.json"); }).find("malformed JSON"), std::string::npos);
-  EXPECT_NE(error_of([] {
-              parse_scene(
-                  R"({"objects": [{"type": "mesh", "file": "nope.obj", "position": [0, 0, 0]}]})",
-                  "s.json");
-            }),
-            "");
+                             "s.json"),
+                 "used twice");
+  EXPECT_INVALID(parse_scene("{", "s.json"), "malformed JSON");
+  EXPECT_INVALID(
+      parse_scene(R"({"objects": [{"type": "mesh", "file": "nope.obj", "position": [0, 0, 0]}]})",
+                  "s.json"),
+      "");
   // A valid scene with every object type, no robot.
   const SceneDescription s = parse_scene(R"({
       "table": {"half_size": [0.5, 0.5], "texture": {"kind": "patches", "scale": 0.05}},
@@ -257,32 +229,23 @@ TEST(Workcell, SceneJsonIsStrict) {
 }
 
 TEST(Workcell, ScriptJsonIsStrict) {
-  EXPECT_NE(error_of([] {
-              parse_script(R"({"actions": [{"action": "jump"}]})", "a.json");
-            }).find("allowed: wait, move, posture"),
-            std::string::npos);
-  EXPECT_NE(error_of([] {
-              parse_script(R"({"actions": [{"action": "move", "hand": "left"}]})", "a.json");
-            }).find("exactly one of"),
-            std::string::npos);
-  EXPECT_NE(error_of([] {
-              parse_script(
-                  R"({"actions": [{"action": "posture", "hand": "middle", "posture": "grasp"}]})",
-                  "a.json");
-            }).find("allowed: left, right"),
-            std::string::npos);
-  EXPECT_NE(error_of([] {
-              parse_script(R"({"actions": [{"action": "wait", "duration": 1, "speed": 2}]})",
-                           "a.json");
-            }).find("unknown key 'speed'"),
-            std::string::npos);
-  EXPECT_NE(error_of([] { parse_script(R"({"fps": 0, "actions": []})", "a.json"); }), "");
-  EXPECT_NE(error_of([] {
-              parse_script(R"({"actions": [{"action": "move", "hand": "left", "position": [0, 0, 0],
+  EXPECT_INVALID(parse_script(R"({"actions": [{"action": "jump"}]})", "a.json"),
+                 "allowed: wait, move, posture");
+  EXPECT_INVALID(parse_script(R"({"actions": [{"action": "move", "hand": "left"}]})", "a.json"),
+                 "exactly one of");
+  EXPECT_INVALID(
+      parse_script(R"({"actions": [{"action": "posture", "hand": "middle", "posture": "grasp"}]})",
+                   "a.json"),
+      "allowed: left, right");
+  EXPECT_INVALID(
+      parse_script(R"({"actions": [{"action": "wait", "duration": 1, "speed": 2}]})", "a.json"),
+      "unknown key 'speed'");
+  EXPECT_INVALID(parse_script(R"({"fps": 0, "actions": []})", "a.json"), "");
+  EXPECT_INVALID(
+      parse_script(R"({"actions": [{"action": "move", "hand": "left", "position": [0, 0, 0],
                               "approach": [0, 0, 1], "orientation": [0, 0, 2]}]})",
-                           "a.json");
-            }).find("parallel"),
-            std::string::npos);
+                   "a.json"),
+      "parallel");
   const Script s = parse_script(R"({"fps": 5, "actions": [
       {"action": "wait", "duration": 0.2},
       {"action": "posture", "hand": "right", "posture": "grasp"},
