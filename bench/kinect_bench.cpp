@@ -3,6 +3,8 @@
 //   kinect_frame/hemline   one full capture: render (depth, normal, colour, labels), projector
 //                          shadow map, noise, quantisation, dropout, cloud — the ≥ 100 frames/s
 //                          target of the workcell issue;
+//   render_full/hemline    the camera render of that capture alone (the rest is the projector's
+//                          depth, the shadow test and the noise/cloud pass);
 //   depth_static/*         visibility only: hemline's rasteriser vs Embree 3 ray casting (one
 //                          primary ray per pixel, BVH built once) — Embree is an optional peer
 //                          (libembree-dev, scripts/install-deps.sh --bench);
@@ -81,6 +83,17 @@ void depth_hemline(benchmark::State& state) {
   const Camera cam(Intrinsics::from_fov(640, 480, 57, 43), kinect_pose());
   for (auto _ : state) benchmark::DoNotOptimize(render_depth(scene, cam, 2));
   state.counters["triangles"] = static_cast<double>(scene.triangle_count());
+}
+
+// The camera render alone (depth, normal, incidence, colour, labels), into a reused result.
+void render_hemline(benchmark::State& state) {
+  const RenderScene scene = workcell_scene();
+  const Camera cam(Intrinsics::from_fov(640, 480, 57, 43), kinect_pose());
+  RenderResult r;
+  for (auto _ : state) {
+    render(scene, cam, r, 2);
+    benchmark::DoNotOptimize(r);
+  }
 }
 
 #ifdef HEMLINE_BENCH_EMBREE
@@ -185,6 +198,11 @@ void check_agreement() {
 
 BENCHMARK(kinect_frame)
     ->Name("kinect_frame/hemline")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(9)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(render_hemline)
+    ->Name("render_full/hemline")
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(9)
     ->ReportAggregatesOnly(true);

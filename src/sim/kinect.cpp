@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -19,40 +20,37 @@ constexpr double kHalfPi = 1.5707963267948966;
 constexpr int kCos = 4096;       // cos θ table resolution
 constexpr double kZStep = 5e-4;  // depth table resolution (m), linearly interpolated
 
-// Standard normal quantiles at (k + ½)/N, built once by bisection on erfc; a uniform u ∈ [0, 1)
-// maps to a normal deviate by linear interpolation (tails end at ±3.9σ).
+// Standard normal quantiles at k / N (the ends at 1/16 of a step from 0 and 1), built once by
+// bisection on erfc; a 16-bit uniform b, read as the interval midpoint (b + ½) / 2¹⁶, maps to a
+// normal deviate by linear interpolation between them (|deviate| ≤ 4.3; the table is
+// antisymmetric, so b and 2¹⁶ − 1 − b give opposite deviates).
 class NormalTable {
  public:
-  static constexpr int N = 8192;
+  static constexpr int N = 8192;  // 13 index bits, 3 interpolation bits
   NormalTable() {
     for (int k = 0; k <= N; ++k) {
-      const double p = (std::min(k, N - 1) + 0.5) / N;
+      const double p = std::clamp(static_cast<double>(k) / N, 1.0 / (16 * N), 1 - 1.0 / (16 * N));
       double lo = -8, hi = 8;
       for (int it = 0; it < 60; ++it) {
         const double mid = 0.5 * (lo + hi);
         (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
       }
-      q_[k] = 0.5 * (lo + hi);
+      q_[k] = static_cast<float>(0.5 * (lo + hi));
     }
   }
-  double operator()(std::uint64_t bits) const {
-    const double x = static_cast<double>(bits >> 11) * (N / 9007199254740992.0);  // [0, N)
-    const int k = static_cast<int>(x);
-    const double f = x - k;
+  float operator()(std::uint32_t bits16) const {
+    const std::uint32_t k = bits16 >> 3;
+    const float f = static_cast<float>(bits16 & 7U) * 0.125F + 0.0625F;
     return q_[k] + f * (q_[k + 1] - q_[k]);
   }
 
  private:
-  std::array<double, N + 1> q_{};
+  std::array<float, N + 1> q_{};
 };
 
 const NormalTable& normal_table() {
   static const NormalTable t;
   return t;
-}
-
-double uniform(std::uint64_t bits) {
-  return static_cast<double>(bits >> 11) / 9007199254740992.0;
 }
 
 }  // namespace
@@ -94,9 +92,14 @@ VirtualKinect::VirtualKinect(const Pose& X_world_camera, const KinectSettings& s
   const KinectNoise& n = settings_.noise;
   for (int k = 0; k <= kCos; ++k) {
     const double th = std::min(std::acos(static_cast<double>(k) / kCos), kHalfPi - 1e-6);
-    by_cos_lateral_.push_back(lateral_sigma_px(th));
+    by_cos_lateral_.push_back(static_cast<float>(lateral_sigma_px(th)));
     by_cos_grazing_.push_back(th * th / ((kHalfPi - th) * (kHalfPi - th)));
-    by_cos_deg_.push_back(th * 180 / M_PI);
+    const double deg = th * 180 / M_PI;
+    by_cos_dropout_.push_back(deg <= n.grazing_start_deg ? 0.0
+                              : deg >= n.grazing_max_deg
+                                  ? 1.0
+                                  : (deg - n.grazing_start_deg) /
+                                        (n.grazing_max_deg - n.grazing_start_deg));
   }
   const int nz = static_cast<int>(std::ceil((n.max_range + 0.5) / kZStep)) + 2;
   for (int k = 0; k < nz; ++k) {
@@ -217,46 +220,53 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
   }
 
   // Pass 2: jitter, noise, quantisation, dropout; the raw image and the cloud.
+  const float* depth = r.depth.data();
+  const float* incidence = r.incidence.data();
+  const std::uint8_t* shadow = out.shadow.data();
+  const bool jitter = nz.enabled;
+  const bool dropout = nz.enabled && nz.grazing_max_deg > nz.grazing_start_deg;
+  const float cos_start_f = static_cast<float>(cos_start), cos_max_f = static_cast<float>(cos_max);
+  const double z_noise_max = nz.max_range + 0.4;
+  const int zrows = static_cast<int>(by_z_.size()) - 2;
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * W + u;
       double z = std::numeric_limits<double>::quiet_NaN();
-      if (std::isfinite(r.depth(u, v))) {
-        // Two 64-bit draws per pixel, each split into two 32-bit deviates.
-        const std::uint64_t key = splitmix64(seed ^ (i * 0x9e3779b97f4a7c15ULL));
-        const std::uint64_t h1 = splitmix64(key), h2 = splitmix64(key ^ 0xd1b54a32d192ed03ULL);
-        constexpr std::uint64_t kHigh = 0xffffffff00000000ULL;
-        auto cos_angle = [&](int uu, int vv) { return static_cast<double>(r.incidence(uu, vv)); };
-        int su = u, sv = v;
+      if (std::isfinite(depth[i])) {
+        // One 64-bit draw per pixel, split into four 16-bit uniforms: lateral u and v, dropout,
+        // axial.
+        const std::uint64_t h = splitmix64(seed ^ (i * 0x9e3779b97f4a7c15ULL));
+        std::size_t j = i;  // the pixel whose surface this measurement sees
         bool ok = true;
-        if (nz.enabled) {
-          const double sl = by_cos_lateral_[round_to_int(cos_angle(u, v) * kCos)];
-          su = u + round_to_int(sl * gauss(h1 & kHigh));
-          sv = v + round_to_int(sl * gauss(h1 << 32));
-          ok = r.depth.contains(su, sv) && std::isfinite(r.depth(su, sv));
+        if (jitter) {
+          const float sl = by_cos_lateral_[round_to_int(incidence[i] * kCos)];
+          const int su = u + round_to_int(sl * gauss(static_cast<std::uint32_t>(h & 0xffffU)));
+          const int sv =
+              v + round_to_int(sl * gauss(static_cast<std::uint32_t>((h >> 16) & 0xffffU)));
+          ok = su >= 0 && sv >= 0 && su < W && sv < H;
+          j = static_cast<std::size_t>(sv) * W + su;
+          ok = ok && std::isfinite(depth[j]);
         }
-        if (ok && !out.shadow(su, sv)) {
-          const double c = cos_angle(su, sv);
-          double zz = r.depth(su, sv);
-          ok = c >= cos_max;
-          if (ok && nz.enabled) {
+        if (ok && !shadow[j]) {
+          const float c = incidence[j];
+          double zz = depth[j];
+          ok = c >= cos_max_f;
+          if (ok && jitter) {
             const int kc = round_to_int(c * kCos);
-            if (c < cos_start && nz.grazing_max_deg > nz.grazing_start_deg) {
-              const double p = (by_cos_deg_[kc] - nz.grazing_start_deg) /
-                               (nz.grazing_max_deg - nz.grazing_start_deg);
-              ok = uniform(h2 & kHigh) >= p;
-            }
-            if (ok && zz < nz.max_range + 0.4) {
+            if (dropout && c < cos_start_f)
+              ok = static_cast<double>((h >> 32) & 0xffffU) * (1.0 / 65536) >= by_cos_dropout_[kc];
+            if (ok && zz < z_noise_max) {
               const double x = zz * (1 / kZStep);
-              const int k = std::min(static_cast<int>(x), static_cast<int>(by_z_.size()) - 2);
+              const int k = std::min(static_cast<int>(x), zrows);
               const double t = x - k;
               const ZRow& r0 = by_z_[k];
               const ZRow& r1 = by_z_[k + 1];
-              double s = r0.base + t * (r1.base - r0.base) +
-                         (r0.grazing + t * (r1.grazing - r0.grazing)) * by_cos_grazing_[kc];
-              if (nz.quantise) s = std::sqrt(std::max(0.0, s * s - (r0.q2 + t * (r1.q2 - r0.q2))));
-              zz += s * gauss(h2 << 32);
+              double sd = r0.base + t * (r1.base - r0.base) +
+                          (r0.grazing + t * (r1.grazing - r0.grazing)) * by_cos_grazing_[kc];
+              if (nz.quantise)
+                sd = std::sqrt(std::max(0.0, sd * sd - (r0.q2 + t * (r1.q2 - r0.q2))));
+              zz += sd * gauss(static_cast<std::uint32_t>(h >> 48));
             }
           }
           if (ok && zz >= nz.min_range && zz <= nz.max_range) z = zz;

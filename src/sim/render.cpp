@@ -174,26 +174,48 @@ const ZBuffer& zbuffer(const RenderScene& scene, const std::vector<std::vector<V
   const std::size_t n = static_cast<std::size_t>(K.width) * K.height;
   zb.z.assign(n, 0.0F);  // inverse depth; 0 = infinitely far
   zb.id.assign(n, kNoHit);
-  const int bands = resolve_threads(threads);
-#pragma omp parallel for schedule(static, 1) num_threads(bands)
+  // Each triangle's normalised image-row range, once (NaN range = touches the near plane, so
+  // every band clips it); bands of rows are then rasterised in parallel, several per thread so
+  // that bands with more geometry do not leave a thread idle.
+  const int nthreads = resolve_threads(threads);
+  thread_local std::vector<std::vector<std::array<float, 2>>> yrange_scratch;
+  auto& yrange = yrange_scratch;
+  yrange.resize(scene.meshes.size());
+  for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+    const auto& v = cam[m];
+    const auto& tris = scene.meshes[m].triangles;
+    auto& yr = yrange[m];
+    yr.resize(tris.size());
+#pragma omp parallel for schedule(static) num_threads(nthreads) if (tris.size() > 4096)
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      const Vec3f& a = v[tris[t][0]];
+      const Vec3f& b = v[tris[t][1]];
+      const Vec3f& c = v[tris[t][2]];
+      if (a.z() > kNear && b.z() > kNear && c.z() > kNear) {
+        const float ya = a.y() / a.z(), yb = b.y() / b.z(), yc = c.y() / c.z();
+        yr[t] = {std::min({ya, yb, yc}), std::max({ya, yb, yc})};
+      } else {
+        yr[t] = {-std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity()};
+      }
+    }
+  }
+  const int bands = nthreads == 1 ? 1 : std::min(K.height, 4 * nthreads);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
   for (int band = 0; band < bands; ++band) {
     const Raster r{
         K.fx, K.fy, K.cx, K.cy, K.width, band * K.height / bands, (band + 1) * K.height / bands};
     // Rows of this band in normalised image coordinates, for a cheap culling test.
-    const double yn0 = (r.row0 - 1 - K.cy) / K.fy, yn1 = (r.row1 - K.cy) / K.fy;
+    const float yn0 = static_cast<float>((r.row0 - 1 - K.cy) / K.fy),
+                yn1 = static_cast<float>((r.row1 - K.cy) / K.fy);
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       const auto& v = cam[m];
       const auto& tris = scene.meshes[m].triangles;
+      const auto& yr = yrange[m];
       for (std::size_t t = 0; t < tris.size(); ++t) {
-        const Vec3f& a = v[tris[t][0]];
-        const Vec3f& b = v[tris[t][1]];
-        const Vec3f& c = v[tris[t][2]];
-        if (a.z() > kNear && b.z() > kNear && c.z() > kNear) {
-          const float ya = a.y() / a.z(), yb = b.y() / b.z(), yc = c.y() / c.z();
-          if (std::max({ya, yb, yc}) < yn0 || std::min({ya, yb, yc}) > yn1) continue;
-        }
-        clip_and_raster({a.cast<double>(), b.cast<double>(), c.cast<double>()}, r, zb,
-                        (static_cast<std::uint64_t>(m) << 32) | t);
+        if (yr[t][1] < yn0 || yr[t][0] > yn1) continue;
+        clip_and_raster({v[tris[t][0]].cast<double>(), v[tris[t][1]].cast<double>(),
+                         v[tris[t][2]].cast<double>()},
+                        r, zb, (static_cast<std::uint64_t>(m) << 32) | t);
       }
     }
   }

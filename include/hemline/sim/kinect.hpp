@@ -95,7 +95,9 @@ class VirtualKinect {
   KinectSettings settings_;
   Camera camera_, projector_;
   // Per-pixel loop tables (exact model values sampled finely; see the constructor).
-  std::vector<double> by_cos_lateral_, by_cos_grazing_, by_cos_deg_;  ///< cos θ = k / kCos
+  /// cos θ = k / kCos: σ_L (px), the grazing factor θ² / (π/2 − θ)², the dropout probability.
+  std::vector<float> by_cos_lateral_;
+  std::vector<double> by_cos_grazing_, by_cos_dropout_;
   struct ZRow {
     double base, grazing, q2;  ///< a + b (z − z0)², c / √z, q(z)² / 12
   };
