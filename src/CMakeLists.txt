@@ -16,8 +16,9 @@ find_library(URDFDOM_MODEL_LIBRARY urdfdom_model REQUIRED)
 find_path(KDL_INCLUDE_DIR kdl/tree.hpp REQUIRED)
 find_library(KDL_LIBRARY orocos-kdl REQUIRED)
 hemline_add_module(vision
-  SOURCES vision/plane.cpp
-  PUBLIC_DEPS hemline::core)
+  SOURCES vision/plane.cpp vision/corners.cpp vision/segmentation.cpp
+  PUBLIC_DEPS hemline::core
+  PRIVATE_DEPS opencv::core opencv::imgproc)
 
 hemline_add_module(filter
   SOURCES filter/primitive.cpp filter/config.cpp filter/filter.cpp filter/robot.cpp filter/tabletop.cpp
@@ -29,6 +30,12 @@ target_include_directories(hemline_filter SYSTEM PRIVATE ${URDFDOM_INCLUDE_DIR} 
 hemline_add_module(topology
   SOURCES topology/curves.cpp
   PUBLIC_DEPS hemline::core)
+
+hemline_add_module(detect
+  SOURCES detect/turning.cpp detect/garment_template.cpp detect/spread.cpp detect/figures.cpp
+  PUBLIC_DEPS hemline::core hemline::vision
+  PRIVATE_DEPS hemline::io opencv::core opencv::imgproc nlohmann_json::nlohmann_json)
+target_compile_definitions(hemline_detect PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 hemline_add_module(model
   SOURCES model/constraints.cpp model/abcm.cpp model/experiments.cpp
@@ -46,7 +53,7 @@ hemline_add_module(policy
 hemline_add_module(sim
   SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/cloth.cpp sim/cap_task.cpp
           sim/render.cpp sim/kinect.cpp sim/robot.cpp sim/scene.cpp sim/workcell.cpp
-          sim/script.cpp
+          sim/script.cpp sim/spread_scenes.cpp
   PUBLIC_DEPS hemline::core hemline::filter Eigen3::Eigen
   PRIVATE_DEPS hemline::io opencv::core opencv::imgproc OpenMP::OpenMP_CXX
                nlohmann_json::nlohmann_json)

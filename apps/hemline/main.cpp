@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   hemline::cli::add_model(app);
   hemline::cli::add_policy(app);
   hemline::cli::add_sim(app);
+  hemline::cli::add_detect(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

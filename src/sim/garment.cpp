@@ -89,14 +89,20 @@ Pattern pattern_of(GarmentKind kind, const GarmentDims& d) {
       const double W = dim(d, "chest_circumference") / 2, L = dim(d, "length"),
                    S = dim(d, "sleeve_length"), s = dim(d, "sleeve_circumference") / 2,
                    n = dim(d, "neck_width");
+      const double dn = dim(d, "neck_depth");
       require(s < L && n < W, "make_garment: sweater sleeve width ", s,
               " must be below the length ", L, " and neck_width ", n, " below the half chest ", W);
+      require(dn < L - s, "make_garment: sweater neck_depth ", dn,
+              " must be below the body below the sleeves (", L - s, ")");
       add({0, 0}, "hem");
       add({W, 0});
       add({W, L - s});
       add({W + S, L - s}, "right_sleeve");
       add({W + S, L});
+      // The neckline dips by neck_depth (a straight slit would not show in the outline).
       add({(W + n) / 2, L}, "neck");
+      add({W / 2 + n / 4, L - dn}, "neck");
+      add({W / 2 - n / 4, L - dn}, "neck");
       add({(W - n) / 2, L});
       add({-S, L}, "left_sleeve");
       add({-S, L - s});
@@ -146,11 +152,8 @@ GarmentDims default_dims(GarmentKind kind) {
               {"crotch_depth", 0.30},
               {"hem_circumference", 0.36}};
     case GarmentKind::Sweater:
-      return {{"chest_circumference", 1.00},
-              {"length", 0.65},
-              {"sleeve_length", 0.55},
-              {"sleeve_circumference", 0.32},
-              {"neck_width", 0.20}};
+      return {{"chest_circumference", 1.00},  {"length", 0.65},     {"sleeve_length", 0.55},
+              {"sleeve_circumference", 0.32}, {"neck_width", 0.20}, {"neck_depth", 0.06}};
   }
   return {};
 }

@@ -49,7 +49,7 @@ struct Garment {
 ///   leg_warmer: circumference 0.30, length 0.40
 ///   pants:      waist_circumference 0.84, length 1.00, crotch_depth 0.30, hem_circumference 0.36
 ///   sweater:    chest_circumference 1.00, length 0.65, sleeve_length 0.55,
-///               sleeve_circumference 0.32, neck_width 0.20
+///               sleeve_circumference 0.32, neck_width 0.20, neck_depth 0.06
 using GarmentDims = std::map<std::string, double>;
 /// The defaults of a kind.
 GarmentDims default_dims(GarmentKind kind);

@@ -1,0 +1,296 @@
+// hemline detect spread: opening detection on a spread garment (thesis 4.2) for one recorded
+// frame; hemline detect study: the simulated test set (Table 4.2 format).
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+#include "hemline/core/error.hpp"
+#include "hemline/detect/figures.hpp"
+#include "hemline/detect/spread.hpp"
+#include "hemline/io/sequence.hpp"
+#include "hemline/sim/spread_scenes.hpp"
+
+namespace hemline::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct DetectOpts {
+  std::string templates = "thesis";
+  std::string table;  // empty: RANSAC; "z" = the world's z = 0 plane; or "nx,ny,nz,d"
+  bool no_grabcut = false;
+  int band = 4;
+  double scale = 1.0;
+  double max_distance = 0.8;
+  bool table_edge = false;
+  bool css_only = false;
+};
+
+std::vector<detect::GarmentTemplate> templates_of(const std::string& s) {
+  if (s == "thesis") return detect::thesis_templates();
+  if (s == "all") return detect::all_templates();
+  if (fs::is_directory(s)) return detect::read_templates(s);
+  std::vector<detect::GarmentTemplate> out;
+  std::stringstream ss(s);
+  std::string f;
+  while (std::getline(ss, f, ','))
+    out.push_back(detect::read_template(fs::exists(f) ? fs::path(f)
+                                                      : detect::template_dir() / (f + ".json")));
+  return out;
+}
+
+vision::Plane plane_of(const std::string& s) {
+  if (s == "z") return {};
+  std::stringstream ss(s);
+  std::vector<double> v;
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    try {
+      v.push_back(std::stod(tok));
+    } catch (...) {
+      fail("--table '", s, "': expected z or nx,ny,nz,d");
+    }
+  }
+  require(v.size() == 4, "--table '", s, "': expected z or nx,ny,nz,d (4 numbers)");
+  const Eigen::Vector3d n(v[0], v[1], v[2]);
+  require(n.allFinite() && n.norm() > 0 && std::isfinite(v[3]), "--table '", s,
+          "': the normal must be finite and non-zero");
+  return {n.normalized(), v[3] / n.norm()};
+}
+
+detect::SpreadDetectorOptions detector_options(const DetectOpts& o) {
+  detect::SpreadDetectorOptions d;
+  d.templates = templates_of(o.templates);
+  if (!o.table.empty()) d.table = plane_of(o.table);
+  d.segmentation.grabcut = !o.no_grabcut;
+  d.segmentation.band_px = o.band;
+  d.segmentation.scale = o.scale;
+  d.max_match_distance = o.max_distance;
+  if (o.table_edge) d.edge_height = detect::EdgeHeight::Table;
+  d.refine_corners = !o.css_only;
+  return d;
+}
+
+void add_detector_flags(CLI::App* cmd, DetectOpts& o) {
+  cmd->add_option("--templates", o.templates,
+                  "thesis (leg_warmer, pants, sweater; default), all, a directory, or a comma list "
+                  "of template names/files");
+  cmd->add_option(
+      "--table", o.table,
+      "Table plane: z (the world's z = 0, from the calibration) or nx,ny,nz,d; default: "
+      "RANSAC fit");
+  cmd->add_flag("--no-grabcut", o.no_grabcut, "Depth pre-segmentation only");
+  cmd->add_option("--band", o.band, "GrabCut band around the depth boundary (px; 0 = whole box)");
+  cmd->add_option("--scale", o.scale, "GrabCut image scale in (0, 1]");
+  cmd->add_flag("--edge-on-table", o.table_edge,
+                "Intersect the outline's rays with the table itself (thesis) instead of the "
+                "plane at the measured edge height");
+  cmd->add_flag("--css-corners", o.css_only,
+                "Polygon vertices at the CSS corner samples (thesis), without line-fit refinement");
+  cmd->add_option("--max-distance", o.max_distance,
+                  "Largest turning-function distance still classified");
+}
+
+std::vector<detect::NamedSegment> detected_segments(const detect::SpreadDetection& d) {
+  std::vector<detect::NamedSegment> out;
+  for (const auto& o : d.openings) out.push_back({o.name, o.a, o.b});
+  return out;
+}
+
+struct Stat {
+  std::vector<double> v;
+  double mean() const {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? NAN : s / v.size();
+  }
+  double sd() const {
+    if (v.size() < 2) return NAN;
+    const double m = mean();
+    double s = 0;
+    for (double x : v) s += (x - m) * (x - m);
+    return std::sqrt(s / (v.size() - 1));
+  }
+};
+
+}  // namespace
+
+void add_detect(CLI::App& app) {
+  auto* detect =
+      app.add_subcommand("detect", "Opening detection (thesis 4.2: garments spread on a table)");
+  detect->require_subcommand(1);
+
+  // detect spread
+  {
+    auto* cmd = detect->add_subcommand(
+        "spread", "Classify a spread garment and find its openings in one recorded frame");
+    struct Opts : DetectOpts {
+      std::string input, out = "out/detect-spread";
+      int frame = 0;
+    };
+    auto o = std::make_shared<Opts>();
+    cmd->add_option("SEQUENCE", o->input, "Recorded sequence directory (hemline-sequence)")
+        ->required();
+    cmd->add_option("--frame", o->frame, "Frame index (default 0)");
+    cmd->add_option("--out", o->out, "Output directory (JSON + figures)");
+    add_detector_flags(cmd, *o);
+    cmd->callback([o] {
+      const io::SequenceReader seq(o->input);
+      require(o->frame >= 0 && static_cast<std::size_t>(o->frame) < seq.size(), o->input,
+              ": frame ", o->frame, " out of range (", seq.size(), " frames)");
+      const Frame f = seq.frame(o->frame);
+      const detect::SpreadDetectorOptions opts = detector_options(*o);
+      const detect::SpreadDetection d = detect::detect_spread(f, opts);
+      fs::create_directories(o->out);
+      std::ofstream(fs::path(o->out) / "detection.json") << detect::to_json(d) << "\n";
+      detect::write_spread_figures(o->out, f, d, opts.templates);
+      std::cout << "status " << detect::to_string(d.status)
+                << (d.message.empty() ? "" : " (" + d.message + ")") << "\n";
+      for (const auto& [name, m] : d.scores) std::cout << "  m(" << name << ") = " << m << "\n";
+      if (d.status == detect::SpreadStatus::Ok) {
+        std::cout << "category " << d.category << ", " << d.openings.size() << " openings:\n";
+        for (const auto& op : d.openings)
+          std::cout << "  " << op.name << ": " << std::fixed << std::setprecision(3)
+                    << (op.b - op.a).norm() << " m at (" << 0.5 * (op.a + op.b).transpose()
+                    << ")\n";
+      }
+      std::cout << "time " << d.total_ms << " ms; wrote " << o->out
+                << "/{detection.json,segmentation.png,openings.png,matching.svg,turning.svg}\n";
+    });
+  }
+
+  // detect study
+  {
+    auto* cmd = detect->add_subcommand(
+        "study", "The simulated spread-garment test set: accuracy in the format of Table 4.2");
+    struct Opts : DetectOpts {
+      std::string out = "out/detect-study";
+      double drop = 0.0;
+      double settle = 1.5;
+      bool resume = false;
+      int figures = 1;
+    };
+    auto o = std::make_shared<Opts>();
+    o->table = "z";
+    cmd->add_option("--out", o->out, "Output directory");
+    cmd->add_option("--deformed", o->drop,
+                    "Drop each garment from this height (m) and let it settle (deformed set)");
+    cmd->add_option("--settle", o->settle, "Settling time after the drop (s)");
+    cmd->add_flag("--resume", o->resume, "Keep scenes already in OUT/scenes");
+    cmd->add_option("--figures", o->figures,
+                    "Figures for the first N scenes of each category and table, and for every "
+                    "misclassified one (0 = none)");
+    add_detector_flags(cmd, *o);
+    cmd->callback([o] {
+      const auto scenes = sim::spread_test_set(o->drop);
+      const detect::SpreadDetectorOptions opts = detector_options(*o);
+      const fs::path dir = o->out;
+      fs::create_directories(dir / "scenes");
+      std::map<std::string, int> figures_done;
+      json all = json::array();
+      const auto t0 = std::chrono::steady_clock::now();
+      for (std::size_t k = 0; k < scenes.size(); ++k) {
+        const sim::SpreadScene& sc = scenes[k];
+        const fs::path file = dir / "scenes" / (sc.id + ".json");
+        json r;
+        if (o->resume && fs::exists(file)) {
+          std::ifstream in(file);
+          r = json::parse(in);
+        } else {
+          sim::Workcell w(sc.scene, k + 1);
+          if (o->drop > 0) w.step(o->settle);
+          sim::KinectCapture c;
+          w.capture(1000 + k, c);
+          const detect::SpreadDetection d = detect::detect_spread(c.frame, opts);
+          std::vector<detect::NamedSegment> truth;
+          for (const auto& t : sim::spread_truth(w)) truth.push_back({t.name, t.a, t.b});
+          r["id"] = sc.id;
+          r["category"] = sc.category;
+          r["table"] = sc.table;
+          r["status"] = detect::to_string(d.status);
+          r["message"] = d.message;
+          r["detected"] = d.category;
+          r["correct"] = d.status == detect::SpreadStatus::Ok && d.category == sc.category;
+          json sc_scores = json::object();
+          for (const auto& [name, m] : d.scores) sc_scores[name] = m;
+          r["scores"] = sc_scores;
+          r["time_ms"] = d.total_ms;
+          json errs = json::array();
+          if (r["correct"].get<bool>())
+            for (const auto& e : detect::segment_errors(detected_segments(d), truth))
+              errs.push_back({{"detected", e.detected},
+                              {"truth", e.truth},
+                              {"position_mm", 1000 * e.position_m},
+                              {"length_mm", 1000 * e.length_m},
+                              {"length_signed_mm", 1000 * e.length_signed_m},
+                              {"orientation_deg", e.orientation_deg}});
+          r["errors"] = errs;
+          const std::string key = sc.category + sc.table;
+          if (figures_done[key] < o->figures || (o->figures > 0 && !r["correct"].get<bool>())) {
+            ++figures_done[key];
+            detect::write_spread_figures(dir / "figures" / sc.id, c.frame, d, opts.templates);
+          }
+          std::ofstream(file) << r.dump(1) << "\n";
+        }
+        all.push_back(r);
+        std::cout << "[" << k + 1 << "/" << scenes.size() << "] " << sc.id << ": "
+                  << r["status"].get<std::string>() << " " << r["detected"].get<std::string>()
+                  << (r["correct"].get<bool>() ? "" : "  <-- WRONG") << "\n"
+                  << std::flush;
+      }
+      // Table 4.2 (world frame) per table, plus classification accuracy.
+      json summary;
+      std::ostringstream md;
+      md << "| error w.r.t. ground truth | black mean | black SD | multicoloured mean | "
+            "multicoloured SD |\n|---|---|---|---|---|\n";
+      std::map<std::string, std::map<std::string, Stat>> st;
+      std::map<std::string, std::pair<int, int>> acc;
+      std::map<std::string, Stat> times;
+      for (const auto& r : all) {
+        const std::string t = r["table"];
+        acc[t].second++;
+        acc[t].first += r["correct"].get<bool>();
+        times[t].v.push_back(r["time_ms"].get<double>());
+        for (const auto& e : r["errors"])
+          for (const char* q : {"position_mm", "length_mm", "orientation_deg"})
+            st[t][q].v.push_back(e[q].get<double>());
+      }
+      for (const char* q : {"position_mm", "length_mm", "orientation_deg"}) {
+        md << "| " << q << " |";
+        for (const char* t : {"black", "multicoloured"}) {
+          md << " " << std::fixed << std::setprecision(1) << st[t][q].mean() << " | "
+             << st[t][q].sd() << " |";
+          summary[t][q] = {
+              {"mean", st[t][q].mean()}, {"sd", st[t][q].sd()}, {"n", st[t][q].v.size()}};
+        }
+        md << "\n";
+      }
+      md << "| classified correctly |";
+      for (const char* t : {"black", "multicoloured"}) {
+        md << " " << acc[t].first << "/" << acc[t].second << " | |";
+        summary[t]["correct"] = acc[t].first;
+        summary[t]["scenes"] = acc[t].second;
+        std::vector<double> tv = times[t].v;
+        std::sort(tv.begin(), tv.end());
+        summary[t]["median_time_ms"] = tv.empty() ? NAN : tv[tv.size() / 2];
+      }
+      md << "\n";
+      std::ofstream(dir / "results.json")
+          << json{{"summary", summary}, {"scenes", all}}.dump(1) << "\n";
+      std::ofstream(dir / "table.md") << md.str();
+      std::cout << "\n"
+                << md.str() << "\nwrote " << (dir / "results.json").string() << ", "
+                << (dir / "table.md").string() << " in "
+                << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+                << " s\n";
+    });
+  }
+}
+
+}  // namespace hemline::cli
