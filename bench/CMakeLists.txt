@@ -94,3 +94,8 @@ if(EMBREE_INCLUDE_DIR AND EMBREE_LIBRARY)
 else()
   message(STATUS "bench: Embree not found; kinect_bench without peer (scripts/install-deps.sh --bench)")
 endif()
+
+add_executable(detect_bench detect_bench.cpp)
+target_link_libraries(detect_bench PRIVATE hemline::detect hemline::sim hemline_bench_util
+                                           opencv::core opencv::imgproc)
+hemline_target_warnings(detect_bench)

@@ -28,6 +28,7 @@ using namespace hemline;
 
 void bind_policy(py::module_& m);  // bind_policy.cpp
 void bind_sim(py::module_& m);     // bind_sim.cpp
+void bind_detect(py::module_& m);  // bind_detect.cpp
 
 namespace {
 
@@ -353,6 +354,7 @@ PYBIND11_MODULE(_hemline, m) {
   bind_model(m);
   bind_policy(m);
   bind_sim(m);
+  bind_detect(m);
 
   // ---- OrganizedCloud ----
   py::class_<OrganizedCloud>(

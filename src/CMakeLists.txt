@@ -33,6 +33,7 @@ hemline_add_module(topology
 
 hemline_add_module(detect
   SOURCES detect/turning.cpp detect/garment_template.cpp detect/spread.cpp detect/figures.cpp
+          detect/photo.cpp
   PUBLIC_DEPS hemline::core hemline::vision
   PRIVATE_DEPS hemline::io opencv::core opencv::imgproc nlohmann_json::nlohmann_json)
 target_compile_definitions(hemline_detect PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

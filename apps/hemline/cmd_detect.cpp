@@ -26,24 +26,11 @@ struct DetectOpts {
   std::string table;  // empty: RANSAC; "z" = the world's z = 0 plane; or "nx,ny,nz,d"
   bool no_grabcut = false;
   int band = 4;
-  double scale = 1.0;
+  double scale = 0.5;
   double max_distance = 0.8;
   bool table_edge = false;
   bool css_only = false;
 };
-
-std::vector<detect::GarmentTemplate> templates_of(const std::string& s) {
-  if (s == "thesis") return detect::thesis_templates();
-  if (s == "all") return detect::all_templates();
-  if (fs::is_directory(s)) return detect::read_templates(s);
-  std::vector<detect::GarmentTemplate> out;
-  std::stringstream ss(s);
-  std::string f;
-  while (std::getline(ss, f, ','))
-    out.push_back(detect::read_template(fs::exists(f) ? fs::path(f)
-                                                      : detect::template_dir() / (f + ".json")));
-  return out;
-}
 
 vision::Plane plane_of(const std::string& s) {
   if (s == "z") return {};
@@ -66,7 +53,7 @@ vision::Plane plane_of(const std::string& s) {
 
 detect::SpreadDetectorOptions detector_options(const DetectOpts& o) {
   detect::SpreadDetectorOptions d;
-  d.templates = templates_of(o.templates);
+  d.templates = detect::templates_by_name(o.templates);
   if (!o.table.empty()) d.table = plane_of(o.table);
   d.segmentation.grabcut = !o.no_grabcut;
   d.segmentation.band_px = o.band;
@@ -87,7 +74,8 @@ void add_detector_flags(CLI::App* cmd, DetectOpts& o) {
       "RANSAC fit");
   cmd->add_flag("--no-grabcut", o.no_grabcut, "Depth pre-segmentation only");
   cmd->add_option("--band", o.band, "GrabCut band around the depth boundary (px; 0 = whole box)");
-  cmd->add_option("--scale", o.scale, "GrabCut image scale in (0, 1]");
+  cmd->add_option("--scale", o.scale,
+                  "GrabCut image scale in (0, 1] (default 0.5; 1 = full resolution, ~5x slower)");
   cmd->add_flag("--edge-on-table", o.table_edge,
                 "Intersect the outline's rays with the table itself (thesis) instead of the "
                 "plane at the measured edge height");

@@ -121,4 +121,21 @@ std::vector<GarmentTemplate> all_templates() {
   return read_templates(template_dir());
 }
 
+std::vector<GarmentTemplate> templates_by_name(const std::string& spec) {
+  if (spec == "thesis") return thesis_templates();
+  if (spec == "all") return all_templates();
+  if (std::filesystem::is_directory(spec)) return read_templates(spec);
+  std::vector<GarmentTemplate> out;
+  std::size_t start = 0;
+  while (start <= spec.size()) {
+    const std::size_t end = std::min(spec.find(',', start), spec.size());
+    const std::string f = spec.substr(start, end - start);
+    require(!f.empty(), "templates '", spec, "': empty name");
+    out.push_back(read_template(std::filesystem::exists(f) ? std::filesystem::path(f)
+                                                           : template_dir() / (f + ".json")));
+    start = end + 1;
+  }
+  return out;
+}
+
 }  // namespace hemline::detect

@@ -81,6 +81,10 @@ TEST(GarmentTemplate, ShippedTemplatesAreValid) {
   EXPECT_EQ(thesis[0].openings.size(), 2U);  // leg warmer
   EXPECT_EQ(thesis[1].openings.size(), 3U);  // pants
   EXPECT_EQ(thesis[2].openings.size(), 4U);  // sweater
+  EXPECT_EQ(templates_by_name("pants,skirt").size(), 2U);
+  EXPECT_EQ(templates_by_name("all").size(), 7U);
+  EXPECT_INVALID(templates_by_name("pants,trousers"), "trousers.json: cannot open");
+  EXPECT_INVALID(templates_by_name("pants,"), "empty name");
 }
 
 TEST(FindOpenings, TemplateOnItselfHasZeroCost) {
@@ -148,7 +152,9 @@ TEST(SegmentErrors, PairsByPositionAndMeasures) {
   EXPECT_NEAR(e[1].length_signed_m, 0.9 / std::cos(0.1) - 1, 1e-12);
 }
 
-// One scene per category on the black table: the category and the openings to a few mm.
+// One scene per category: the category, and the openings within the thesis's mean errors on
+// the multicoloured table (18.9 mm, 10.6 mm, 6.1 degrees; Table 4.2) — the default detector
+// (GrabCut at half resolution) has means of 2.8–5.6 mm, 3.6–8.4 mm, 1.3–1.9 degrees.
 TEST(DetectSpread, FindsTheOpeningsOfSimulatedGarments) {
   const auto set = sim::spread_test_set();
   for (const char* id : {"leg_warmer-size1-pose1-black", "pants-size1-pose2-black",
@@ -170,9 +176,9 @@ TEST(DetectSpread, FindsTheOpeningsOfSimulatedGarments) {
     for (const auto& e : segment_errors(det, truth)) {
       EXPECT_EQ(e.detected == e.truth || sc->category == "leg_warmer", true)
           << id << ": " << e.detected << " paired with " << e.truth;
-      EXPECT_LT(e.position_m, 0.012) << id << " " << e.truth;
-      EXPECT_LT(e.length_m, 0.015) << id << " " << e.truth;
-      EXPECT_LT(e.orientation_deg, 4) << id << " " << e.truth;
+      EXPECT_LT(e.position_m, 0.0189) << id << " " << e.truth;
+      EXPECT_LT(e.length_m, 0.0106) << id << " " << e.truth;
+      EXPECT_LT(e.orientation_deg, 6.1) << id << " " << e.truth;
     }
     // Boundary components 1 cm high with ABCM points 1 cm apart; a skeleton end per opening.
     for (const auto& o : d.openings) {

@@ -52,5 +52,9 @@ std::filesystem::path template_dir();
 std::vector<GarmentTemplate> thesis_templates();
 /// Every shipped template (the thesis's three plus shorts, skirt, sock, t_shirt).
 std::vector<GarmentTemplate> all_templates();
+/// A template set by name: "thesis", "all", a directory of *.json, or a comma-separated list of
+/// template files or shipped names (e.g. "pants,skirt"). @throws InvalidArgument if one is
+/// missing or invalid.
+std::vector<GarmentTemplate> templates_by_name(const std::string& spec);
 
 }  // namespace hemline::detect

@@ -22,7 +22,7 @@ struct HybridSegmentationOptions {
   int iterations = 1;           ///< GrabCut iterations
   int band_px = 4;              ///< GrabCut decides only within this distance of the boundary
   int margin_px = 20;           ///< bounding box growth around the pre-segmentation
-  double scale = 1.0;           ///< GrabCut image scale in (0, 1]
+  double scale = 0.5;           ///< GrabCut image scale in (0, 1]; 1 = full resolution
   void validate(const std::string& who) const;
 };
 

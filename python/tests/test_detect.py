@@ -1,0 +1,45 @@
+"""Spread-garment detection from Python: turning distance, CSS corners, the detector on a
+simulated frame, and clear errors."""
+import math
+
+import numpy as np
+import pytest
+
+import hemline
+
+
+def test_turning_distance_is_rotation_and_scale_invariant():
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    a = 0.7
+    R = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    r = hemline.turning_distance(3 * sq @ R.T + 5, sq)
+    assert r["distance"] == pytest.approx(0, abs=1e-9)
+    rect = np.array([[0, 0], [3, 0], [3, 1], [0, 1]], float)
+    assert hemline.turning_distance(rect, sq)["distance"] > 0.1
+    with pytest.raises(ValueError, match="N x 2"):
+        hemline.turning_distance(np.zeros((4, 3)), sq)
+
+
+def test_css_corners_of_a_square():
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    c = hemline.css_corners(sq, 0.01)
+    assert c.shape == (4, 2)
+    for v in sq:
+        assert np.min(np.linalg.norm(c - v, axis=1)) < 0.02
+
+
+def test_detect_spread_on_a_simulated_pants_frame():
+    ids = [s["id"] for s in hemline.spread_test_set()]
+    assert len(ids) == 72
+    w = hemline.spread_test_workcell("pants-size1-pose0-black")
+    frame = w.capture(3)["frame"]
+    d = hemline.detect_spread(frame, table=(0, 0, 1, 0))
+    assert d["status"] == "ok", d.get("message")
+    assert d["category"] == "pants"
+    truth = {t["name"]: t for t in hemline.spread_truth(w)}
+    for o in d["openings"]:
+        t = truth[o["name"]]
+        mid = (np.array(o["a"]) + np.array(o["b"])) / 2
+        assert np.linalg.norm(mid - (t["a"] + t["b"]) / 2) < 0.015
+    with pytest.raises(ValueError, match="no scene"):
+        hemline.spread_test_workcell("nope")
