@@ -51,9 +51,9 @@ PhotoDetection classify_photo(const ColorImage& image,
   out.contour_px = vision::resample_closed(outline, o.spacing_px);
   const std::vector<int> c = vision::css_corners(out.contour_px, o.corners);
   if (o.refine_corners) {
-    out.polygon_px = vision::refine_corners(
-        out.contour_px, c, static_cast<int>(std::ceil(3 * o.corners.sigma)),
-        o.corners.max_angle_deg, 10 * o.spacing_px);
+    out.polygon_px =
+        vision::refine_corners(out.contour_px, c, static_cast<int>(std::ceil(3 * o.corners.sigma)),
+                               o.corners.max_angle_deg, 10 * o.spacing_px);
   } else {
     for (int k : c) out.polygon_px.push_back(out.contour_px[k]);
   }

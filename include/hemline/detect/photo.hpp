@@ -23,7 +23,7 @@ struct PhotoOptions {
 };
 
 struct PhotoDetection {
-  BinaryImage mask;              ///< 1 = garment (largest GrabCut region)
+  BinaryImage mask;                 ///< 1 = garment (largest GrabCut region)
   Polygon2 contour_px, polygon_px;  ///< outline and its corners, counterclockwise in (u, −v)
   Classification classification;
   std::string category;  ///< best template
