@@ -17,11 +17,15 @@ build: deps
 
 ## Main job on a built-in default: a real Kinect scene (or a generated one) → summary + out/*.png,
 ## then the simulated workcell: a knit cap dropped on the table and picked up by one hand, recorded
-## by the virtual Kinect → out/sim-record (sequence + previews)
+## by the virtual Kinect → out/sim-record (sequence + previews); last, pants spread on the table,
+## recorded and their openings detected (thesis 4.2) → out/detect-spread (JSON + figures)
 demo: build
 	./$(BUILD_DIR)/apps/hemline/hemline demo --out out
-	rm -rf out/sim-record
+	rm -rf out/sim-record out/spread-record
 	./$(BUILD_DIR)/apps/hemline/hemline sim record --out out/sim-record --fps 5
+	./$(BUILD_DIR)/apps/hemline/hemline sim record data/scenes/spread_pants.json \
+	  --script data/scenes/still.json --out out/spread-record
+	./$(BUILD_DIR)/apps/hemline/hemline detect spread out/spread-record --table z --out out/detect-spread
 
 ## Whole test suite: C++ (GoogleTest) and Python (pytest, CLI) through CTest
 test: build

@@ -31,16 +31,16 @@ hemline_add_module(topology
   SOURCES topology/curves.cpp
   PUBLIC_DEPS hemline::core)
 
-hemline_add_module(detect
-  SOURCES detect/turning.cpp detect/garment_template.cpp detect/spread.cpp detect/figures.cpp
-          detect/photo.cpp
-  PUBLIC_DEPS hemline::core hemline::vision
-  PRIVATE_DEPS hemline::io opencv::core opencv::imgproc nlohmann_json::nlohmann_json)
-target_compile_definitions(hemline_detect PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-
 hemline_add_module(model
   SOURCES model/constraints.cpp model/abcm.cpp model/experiments.cpp
   PUBLIC_DEPS hemline::core hemline::topology)
+
+hemline_add_module(detect
+  SOURCES detect/turning.cpp detect/garment_template.cpp detect/spread.cpp detect/figures.cpp
+          detect/photo.cpp detect/initial_models.cpp
+  PUBLIC_DEPS hemline::core hemline::vision hemline::model
+  PRIVATE_DEPS hemline::io opencv::core opencv::imgproc nlohmann_json::nlohmann_json)
+target_compile_definitions(hemline_detect PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 hemline_add_module(head
   SOURCES head/coordinates.cpp

@@ -160,3 +160,22 @@ def test_sim_record_writes_a_sequence_that_info_reads(tmp_path):
     bad.write_text('{"objects": [{"type": "teapot"}]}')
     p = run("sim", "record", bad, "--out", tmp_path / "x", check=False)
     assert p.returncode != 0 and "teapot" in p.stderr
+
+
+def test_detect_spread_on_a_recorded_frame(tmp_path):
+    root = pathlib.Path(__file__).resolve().parents[2]
+    seq = tmp_path / "seq"
+    run("sim", "record", root / "data/scenes/spread_pants.json", "--script",
+        root / "data/scenes/still.json", "--out", seq)
+    out = tmp_path / "det"
+    p = run("detect", "spread", seq, "--table", "z", "--out", out)
+    assert "category pants" in p.stdout
+    d = json.loads((out / "detection.json").read_text())
+    assert d["status"] == "ok" and d["category"] == "pants"
+    assert [o["name"] for o in d["openings"]] == ["left_leg", "right_leg", "waist"]
+    for f in ("segmentation.png", "openings.png", "matching.svg", "turning.svg"):
+        assert (out / f).stat().st_size > 0
+    bad = run("detect", "spread", seq, "--frame", "9", check=False)
+    assert bad.returncode != 0 and "out of range" in bad.stderr
+    bad = run("detect", "spread", seq, "--table", "0,0,0,1", check=False)
+    assert bad.returncode != 0 and "non-zero" in bad.stderr

@@ -9,8 +9,10 @@
 #include <random>
 
 #include "hemline/core/error.hpp"
+#include "hemline/detect/initial_models.hpp"
 #include "hemline/sim/spread_scenes.hpp"
 #include "hemline/sim/workcell.hpp"
+#include "hemline/topology/curves.hpp"
 #include "test_util.hpp"
 
 using namespace hemline;
@@ -190,6 +192,21 @@ TEST(DetectSpread, FindsTheOpeningsOfSimulatedGarments) {
     }
     EXPECT_EQ(d.skeleton_ends.size(), d.openings.size());
     EXPECT_NEAR(d.skeleton_center.z(), 0.005, 1e-9);
+    // The initial ABCMs and Active Skeleton Model (5.3.1, Fig. 5.7).
+    InitialModels m = initial_models(d);
+    ASSERT_EQ(m.abcms.size(), d.openings.size());
+    ASSERT_EQ(m.skeleton.branches.size(), d.openings.size());
+    for (std::size_t k = 0; k < m.abcms.size(); ++k) {
+      const auto loop = m.abcms[k].points(m.system);
+      EXPECT_EQ(loop.size(), d.openings[k].abcm_points.size());
+      const Eigen::Vector3d mid = 0.5 * (d.openings[k].a + d.openings[k].b);
+      EXPECT_GT(topology::area_vector(loop).dot(d.skeleton_center - mid), 0)
+          << id << " " << d.openings[k].name << ": area vector must point into the garment";
+      const auto& branch = m.skeleton.branches[k];
+      EXPECT_NEAR((m.system.points()[branch.back()] - d.skeleton_ends[k]).norm(), 0, 1e-12);
+    }
+    m.system.project(10);
+    for (const auto& p : m.system.points()) EXPECT_TRUE(p.allFinite());
     // Without a known table: the RANSAC plane gives the same category.
     const SpreadDetection r = detect_spread(c.frame);
     EXPECT_EQ(r.status, SpreadStatus::Ok) << r.message;
@@ -245,6 +262,10 @@ TEST(DetectSpread, SaysWhatIsWrongWithTheScene) {
     EXPECT_TRUE(d.status == SpreadStatus::NoMatch || d.status == SpreadStatus::BadOutline)
         << to_string(d.status) << ": " << d.message;
     EXPECT_TRUE(d.category.empty());
+  }
+  {  // models need a successful detection
+    SpreadDetection none;
+    EXPECT_INVALID(initial_models(none), "status is 'no_table'");
   }
   {  // frames the detector cannot use
     Frame f = capture(base).frame;
