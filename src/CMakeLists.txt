@@ -16,9 +16,9 @@ find_library(URDFDOM_MODEL_LIBRARY urdfdom_model REQUIRED)
 find_path(KDL_INCLUDE_DIR kdl/tree.hpp REQUIRED)
 find_library(KDL_LIBRARY orocos-kdl REQUIRED)
 hemline_add_module(vision
-  SOURCES vision/plane.cpp vision/corners.cpp vision/segmentation.cpp
+  SOURCES vision/plane.cpp vision/corners.cpp vision/segmentation.cpp vision/thinning.cpp
   PUBLIC_DEPS hemline::core
-  PRIVATE_DEPS opencv::core opencv::imgproc)
+  PRIVATE_DEPS opencv::core opencv::imgproc OpenMP::OpenMP_CXX)
 
 hemline_add_module(filter
   SOURCES filter/primitive.cpp filter/config.cpp filter/filter.cpp filter/robot.cpp filter/tabletop.cpp
@@ -28,7 +28,7 @@ hemline_add_module(filter
 target_include_directories(hemline_filter SYSTEM PRIVATE ${URDFDOM_INCLUDE_DIR} ${KDL_INCLUDE_DIR})
 
 hemline_add_module(topology
-  SOURCES topology/curves.cpp
+  SOURCES topology/curves.cpp topology/cycles.cpp topology/skeleton_graph.cpp
   PUBLIC_DEPS hemline::core)
 
 hemline_add_module(model

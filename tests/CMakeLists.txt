@@ -34,6 +34,7 @@ foreach(t primitive_test config_test filter_test robot_test tabletop_test ik_tes
   hemline_add_test(filter ${t})
 endforeach()
 hemline_add_test(topology curves_test)
+hemline_add_test(topology cycles_test LIBS hemline::vision)
 foreach(t constraints_test abcm_test)
   hemline_add_test(model ${t})
 endforeach()
