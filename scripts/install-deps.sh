@@ -16,7 +16,8 @@ packages=(
   python3-dev pybind11-dev python3-numpy python3-pytest
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libpcl-dev libpagmo-dev python3-cmaes libbullet-dev libembree-dev)
+  packages+=(libpcl-dev libpagmo-dev python3-cmaes libbullet-dev libembree-dev libopencv-contrib-dev
+            libboost-graph-dev)
 fi
 
 missing=()

@@ -52,17 +52,27 @@ CycleSearch simple_cycles(int n, const std::vector<MultigraphEdge>& edges,
   std::vector<std::uint8_t> removed(n, 0);
   std::vector<int> mark(n, -1);  // vertex → stamp, for the disjointness test
   int stamp = 0;
-  auto degree = [&](int v) {
-    int d = 0;
-    for (int p : incident[v]) d += paths[p].alive;
-    return d;
+  // Removal order: fewest distinct neighbours first, then least degree. Any order finds every
+  // cycle; Hanser's least degree alone lets parallel path-edges pile up on a frontier (a ladder's
+  // two ends) and then jumps into the graph's interior, where the path graph explodes.
+  std::vector<int> seen(n, -1);
+  auto cost = [&](int v) {
+    long distinct = 0, degree = 0;
+    for (int p : incident[v]) {
+      if (!paths[p].alive) continue;
+      ++degree;
+      const int w = paths[p].other(v);
+      if (seen[w] != v) seen[w] = v, ++distinct;
+    }
+    return distinct * 1000000 + degree;
   };
   for (int step = 0; step < n; ++step) {
-    int v = -1, best = 0;
+    int v = -1;
+    long best = 0;
     for (int u = 0; u < n; ++u) {
       if (removed[u]) continue;
-      const int d = degree(u);
-      if (v < 0 || d < best) v = u, best = d;
+      const long c = cost(u);
+      if (v < 0 || c < best) v = u, best = c;
     }
     std::vector<int> here;
     for (int p : incident[v])

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <random>
 #include <set>
 
@@ -55,6 +56,25 @@ TEST(SimpleCycles, KnownCounts) {
   // Theta: two vertices, three parallel edges → 3 cycles; plus a loop → 4.
   EXPECT_EQ(simple_cycles(2, {{0, 1}, {0, 1}, {1, 0}}).cycles.size(), 3U);
   EXPECT_EQ(simple_cycles(2, {{0, 1}, {0, 1}, {1, 0}, {1, 1}}).cycles.size(), 4U);
+  EXPECT_EQ(simple_cycles(7, complete(7)).cycles.size(), 1172U);  // K7
+  // Wheels W_n (hub + n rim vertices): n² − n + 1 cycles.
+  for (int n = 3; n <= 9; ++n) {
+    std::vector<MultigraphEdge> w;
+    for (int i = 0; i < n; ++i) w.push_back({0, 1 + i}), w.push_back({1 + i, 1 + (i + 1) % n});
+    EXPECT_EQ(simple_cycles(n + 1, w).cycles.size(), static_cast<std::size_t>(n * n - n + 1))
+        << "W_" << n;
+  }
+  // Grid graphs of k × k vertices: 1, 13, 213, 9349 cycles (OEIS A140517).
+  const std::size_t grid_counts[] = {1, 13, 213, 9349};
+  for (int k = 2; k <= 5; ++k) {
+    std::vector<MultigraphEdge> g;
+    for (int r = 0; r < k; ++r)
+      for (int c = 0; c < k; ++c) {
+        if (c + 1 < k) g.push_back({r * k + c, r * k + c + 1});
+        if (r + 1 < k) g.push_back({r * k + c, (r + 1) * k + c});
+      }
+    EXPECT_EQ(simple_cycles(k * k, g).cycles.size(), grid_counts[k - 2]) << k << " x " << k;
+  }
   // A tree has none.
   EXPECT_TRUE(simple_cycles(4, {{0, 1}, {1, 2}, {1, 3}}).cycles.empty());
   EXPECT_INVALID(simple_cycles(2, {{0, 2}}), "outside [0, 2)");
@@ -103,6 +123,51 @@ BinaryImage draw(int w, int h, const std::vector<std::array<int, 4>>& rects, int
 }
 
 }  // namespace
+
+// Textbook Zhang–Suen over the whole image every sub-iteration (the oracle).
+BinaryImage reference_thinning(const BinaryImage& in) {
+  BinaryImage a = in;
+  const int W = a.width(), H = a.height();
+  auto at = [&](const BinaryImage& im, int u, int v) {
+    return u >= 0 && v >= 0 && u < W && v < H && im(u, v) ? 1 : 0;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int pass = 0; pass < 2; ++pass) {
+      BinaryImage b = a;
+      for (int v = 0; v < H; ++v)
+        for (int u = 0; u < W; ++u) {
+          if (!a(u, v)) continue;
+          const int p[8] = {at(a, u, v - 1),     at(a, u + 1, v - 1), at(a, u + 1, v),
+                            at(a, u + 1, v + 1), at(a, u, v + 1),     at(a, u - 1, v + 1),
+                            at(a, u - 1, v),     at(a, u - 1, v - 1)};
+          int B = 0, A = 0;
+          for (int k = 0; k < 8; ++k) B += p[k], A += !p[k] && p[(k + 1) % 8];
+          const bool c = pass == 0 ? (p[0] * p[2] * p[4] == 0 && p[2] * p[4] * p[6] == 0)
+                                   : (p[0] * p[2] * p[6] == 0 && p[0] * p[4] * p[6] == 0);
+          if (B >= 2 && B <= 6 && A == 1 && c) b(u, v) = 0, changed = true;
+        }
+      a = b;
+    }
+  }
+  return a;
+}
+
+TEST(ZhangSuen, EqualsTheTextbookAlgorithmOnRandomBlobs) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 8; ++trial) {
+    BinaryImage im(90, 70, 0);
+    std::uniform_int_distribution<int> U(0, 89), V(0, 69), R(2, 9);
+    for (int k = 0; k < 12; ++k) {
+      const int cu = U(rng), cv = V(rng), r = R(rng);
+      for (int v = 0; v < 70; ++v)
+        for (int u = 0; u < 90; ++u)
+          if ((u - cu) * (u - cu) + (v - cv) * (v - cv) <= r * r) im(u, v) = 1;
+    }
+    EXPECT_EQ(vision::zhang_suen_thinning(im, 2).pixels(), reference_thinning(im).pixels())
+        << "trial " << trial;
+  }
+}
 
 TEST(ZhangSuen, ThinsToOnePixelKeepingTopology) {
   // A 5 px thick ring thins to a closed curve with the same hole; a thick bar to a line.

@@ -1,6 +1,7 @@
 // All simple cycles of a multigraph (loops and parallel edges allowed) by the path-graph
 // reduction of Hanser, Jauffret & Kaufmann 1996 (thesis 4.3.2, ref. [135], Fig. 4.12): while
-// vertices remain, the one of least degree v is removed, and every pair of path-edges x–P₁–v and
+// vertices remain, one vertex v is removed (fewest distinct neighbours, then least degree; see
+// cycles.cpp), and every pair of path-edges x–P₁–v and
 // v–P₂–y whose paths meet only at v becomes the path-edge x–P₁–v–P₂–y; a path-edge that starts
 // and ends at the same vertex is a simple cycle.
 #pragma once

@@ -1,7 +1,11 @@
 // Zhang & Suen's parallel thinning (1984; thesis 4.3.2, ref. [134]): boundary pixels are removed in
 // two sub-iterations (south-east, then north-west) while end points and 8-connectivity are kept,
-// until nothing changes. Each sub-iteration decides every pixel from the previous image only, so
-// rows are processed in parallel.
+// until nothing changes. Each sub-iteration decides every pixel from the image before it (the
+// parallel algorithm), but only the front is examined: set pixels next to unset ones at first,
+// then those whose neighbourhood changed. The front is split over threads only when it exceeds
+// 65536 pixels (smaller fronts cost more in thread hand-offs than they gain on this machine).
+// The result equals OpenCV contrib's ximgproc::thinning (ZHANGSUEN) pixel for pixel
+// (bench/held_bench).
 #pragma once
 
 #include "hemline/core/image.hpp"

@@ -1,0 +1,160 @@
+// Building blocks of the held-up garment detector (thesis 4.3.2), side by side with peers:
+//   thinning/hemline      Zhang–Suen, 2 threads, on a 640 × 480 image of thick curves and blobs
+//   thinning/opencv       OpenCV contrib ximgproc::thinning(THINNING_ZHANGSUEN) (optional peer:
+//                         libopencv-contrib-dev, scripts/install-deps.sh --bench)
+//   cycles/hemline        all simple cycles (Hanser path-graph reduction) of a skeleton-like
+//                         212-edge multigraph: a ladder of 71 rungs (2485 cycles) plus a loop
+//   cycles/boost          Boost.Graph hawick_circuits on the doubled directed graph (each
+//                         undirected cycle twice, plus one spurious 2-cycle per edge)
+// Agreement is printed once (thinned pixels equal; cycle counts).
+#include <benchmark/benchmark.h>
+
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/hawick_circuits.hpp>
+#include <cmath>
+#include <cstdio>
+
+#include "hemline/topology/cycles.hpp"
+#include "hemline/vision/thinning.hpp"
+#include "ratio_reporter.hpp"
+
+#ifdef HEMLINE_BENCH_XIMGPROC
+#include <opencv2/ximgproc.hpp>
+#endif
+
+namespace {
+
+using namespace hemline;
+
+const BinaryImage& edge_image() {
+  static const BinaryImage im = [] {
+    BinaryImage b(640, 480, 0);
+    // Rings of 3–6 px thickness, lines, and a few blobs, like a noisy depth-edge image.
+    for (int k = 0; k < 12; ++k) {
+      const double cx = 60 + 47 * k, cy = 120 + 25 * (k % 5), r = 25 + 3 * k, t = 3 + k % 4;
+      for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u) {
+          const double d = std::hypot(u - cx, v - cy);
+          if (std::abs(d - r) < t / 2) b(u, v) = 1;
+        }
+    }
+    for (int u = 20; u < 620; ++u)
+      for (int w = 0; w < 5; ++w) b(u, 300 + w + u / 40) = b(u, 420 + w) = 1;
+    for (int v = 330; v < 400; ++v)
+      for (int u = 100 + v % 7; u < 160; ++u) b(u, v) = 1;
+    return b;
+  }();
+  return im;
+}
+
+void thinning_hemline(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(vision::zhang_suen_thinning(edge_image(), 2));
+}
+
+#ifdef HEMLINE_BENCH_XIMGPROC
+cv::Mat as_mat() {
+  cv::Mat m(480, 640, CV_8UC1);
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) m.at<std::uint8_t>(v, u) = edge_image()(u, v) ? 255 : 0;
+  return m;
+}
+void thinning_opencv(benchmark::State& state) {
+  const cv::Mat in = as_mat();
+  cv::Mat out;
+  for (auto _ : state) {
+    cv::ximgproc::thinning(in, out, cv::ximgproc::THINNING_ZHANGSUEN);
+    benchmark::DoNotOptimize(out);
+  }
+}
+#endif
+
+const std::vector<topology::MultigraphEdge>& ladder() {
+  static const std::vector<topology::MultigraphEdge> e = [] {
+    std::vector<topology::MultigraphEdge> g;
+    const int rungs = 71;
+    for (int i = 0; i < rungs; ++i) {
+      g.push_back({2 * i, 2 * i + 1});  // rung
+      if (i + 1 < rungs) g.push_back({2 * i, 2 * i + 2}), g.push_back({2 * i + 1, 2 * i + 3});
+    }
+    g.push_back({0, 0});  // a loop
+    return g;
+  }();
+  return e;
+}
+
+void cycles_hemline(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(topology::simple_cycles(142, ladder()));
+}
+
+struct Counter {
+  std::size_t* n;
+  template <class Path, class Graph>
+  void cycle(const Path&, const Graph&) {
+    ++*n;
+  }
+};
+
+std::size_t boost_circuits() {
+  using G = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
+  G g(142);
+  for (const auto& e : ladder()) {
+    boost::add_edge(e.a, e.b, g);
+    if (e.a != e.b) boost::add_edge(e.b, e.a, g);
+  }
+  std::size_t n = 0;
+  boost::hawick_circuits(g, Counter{&n});
+  return n;
+}
+
+void cycles_boost(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(boost_circuits());
+}
+
+}  // namespace
+
+BENCHMARK(thinning_hemline)
+    ->Name("thinning/hemline")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
+#ifdef HEMLINE_BENCH_XIMGPROC
+BENCHMARK(thinning_opencv)
+    ->Name("thinning/opencv")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
+#endif
+BENCHMARK(cycles_hemline)
+    ->Name("cycles/hemline")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(cycles_boost)
+    ->Name("cycles/boost")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
+
+int main(int argc, char** argv) {
+  const auto c = topology::simple_cycles(142, ladder());
+  std::printf(
+      "cycles of the 212-edge ladder: hemline %zu (complete %d), Boost hawick_circuits %zu "
+      "circuits on the doubled digraph (= 2 x %zu + %zu spurious 2-cycles + loop)\n",
+      c.cycles.size(), c.complete ? 1 : 0, boost_circuits(), c.cycles.size() - 1,
+      ladder().size() - 1);
+#ifdef HEMLINE_BENCH_XIMGPROC
+  cv::Mat out;
+  cv::ximgproc::thinning(as_mat(), out, cv::ximgproc::THINNING_ZHANGSUEN);
+  const BinaryImage ours = vision::zhang_suen_thinning(edge_image(), 2);
+  std::size_t differ = 0, set = 0;
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      differ += (out.at<std::uint8_t>(v, u) != 0) != (ours(u, v) != 0);
+      set += ours(u, v);
+    }
+  std::printf("thinning: %zu skeleton pixels, %zu differ from OpenCV's Zhang-Suen\n", set, differ);
+#else
+  std::printf("OpenCV ximgproc not found: no thinning peer (scripts/install-deps.sh --bench)\n");
+#endif
+  return hemline::bench::run_with_ratios(argc, argv);
+}
