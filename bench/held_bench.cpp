@@ -2,6 +2,8 @@
 //   thinning/hemline      Zhang–Suen, 2 threads, on a 640 × 480 image of thick curves and blobs
 //   thinning/opencv       OpenCV contrib ximgproc::thinning(THINNING_ZHANGSUEN) (optional peer:
 //                         libopencv-contrib-dev, scripts/install-deps.sh --bench)
+//   edges/hemline         surface-normal depth edges (median 3, normal range 2, angle range 3,
+//                         cos 0.89) on a 640 × 480 depth image, 2 threads (and 1)
 //   cycles/hemline        all simple cycles (Hanser path-graph reduction) of a skeleton-like
 //                         212-edge multigraph: a ladder of 71 rungs (2485 cycles) plus a loop
 //   cycles/boost          Boost.Graph hawick_circuits on the doubled directed graph (each
@@ -15,6 +17,7 @@
 #include <cstdio>
 
 #include "hemline/topology/cycles.hpp"
+#include "hemline/vision/depth_edges.hpp"
 #include "hemline/vision/thinning.hpp"
 #include "ratio_reporter.hpp"
 
@@ -45,6 +48,30 @@ const BinaryImage& edge_image() {
     return b;
   }();
   return im;
+}
+
+// A 640 × 480 depth image: a tilted table with a raised box and a sphere, 1–1.6 m away.
+const DepthImage& depth_image() {
+  static const DepthImage d = [] {
+    DepthImage im(640, 480, 0.0F);
+    for (int v = 0; v < 480; ++v)
+      for (int u = 0; u < 640; ++u) {
+        float z = 1.0F + 0.6F * v / 480;
+        if (u > 100 && u < 250 && v > 150 && v < 300) z -= 0.15F;
+        const float r2 = static_cast<float>((u - 450) * (u - 450) + (v - 250) * (v - 250));
+        if (r2 < 90 * 90) z -= 0.2F * std::sqrt(1 - r2 / (90 * 90));
+        im(u, v) = z;
+      }
+    return im;
+  }();
+  return d;
+}
+
+void edges_hemline(benchmark::State& state) {
+  const Camera cam(Intrinsics::from_fov(640, 480, 57, 43), Pose());
+  vision::DepthEdgeOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(vision::depth_normal_edges(depth_image(), cam, o));
 }
 
 void thinning_hemline(benchmark::State& state) {
@@ -112,6 +139,18 @@ void cycles_boost(benchmark::State& state) {
 
 }  // namespace
 
+BENCHMARK(edges_hemline)
+    ->Arg(2)
+    ->Name("edges/hemline")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(edges_hemline)
+    ->Arg(1)
+    ->Name("edges_1thread/hemline")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(7)
+    ->ReportAggregatesOnly(true);
 BENCHMARK(thinning_hemline)
     ->Name("thinning/hemline")
     ->Unit(benchmark::kMillisecond)

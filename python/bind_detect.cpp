@@ -5,10 +5,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstring>
+
 #include "convert.hpp"
 #include "hemline/core/error.hpp"
 #include "hemline/detect/spread.hpp"
 #include "hemline/sim/spread_scenes.hpp"
+#include "hemline/topology/cycles.hpp"
+#include "hemline/topology/skeleton_graph.hpp"
+#include "hemline/vision/depth_edges.hpp"
+#include "hemline/vision/thinning.hpp"
 
 using namespace hemline;
 
@@ -22,9 +28,81 @@ detect::Polygon2 polygon_from(py::array_t<double, py::array::c_style | py::array
   return p;
 }
 
+template <class T>
+Image<T> image_from(py::array_t<T, py::array::c_style | py::array::forcecast> a, const char* what) {
+  require(a.ndim() == 2, what, ": expected an H x W array, got ndim ", a.ndim());
+  Image<T> im(static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)));
+  std::memcpy(im.data(), a.data(), im.size() * sizeof(T));
+  return im;
+}
+
+template <class T>
+py::array_t<T> array_of(const Image<T>& im) {
+  py::array_t<T> a({static_cast<py::ssize_t>(im.height()), static_cast<py::ssize_t>(im.width())});
+  std::memcpy(a.mutable_data(), im.data(), im.size() * sizeof(T));
+  return a;
+}
+
 }  // namespace
 
 void bind_detect(py::module_& m) {
+  m.def(
+      "zhang_suen_thinning",
+      [](py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> img) {
+        return array_of(vision::zhang_suen_thinning(image_from(img, "zhang_suen_thinning")));
+      },
+      py::arg("image"), "Zhang & Suen thinning of an H x W uint8 image (non-zero = set) -> 0/1");
+  m.def(
+      "depth_normal_edges",
+      [](py::array_t<float, py::array::c_style | py::array::forcecast> depth, const Camera& cam,
+         int median, int normal_range, int angle_range, double threshold) {
+        vision::DepthEdgeOptions o;
+        o.median = median;
+        o.normal_range = normal_range;
+        o.angle_range = angle_range;
+        o.threshold = threshold;
+        return array_of(
+            vision::depth_normal_edges(image_from(depth, "depth_normal_edges"), cam, o));
+      },
+      py::arg("depth"), py::arg("camera"), py::arg("median") = 3, py::arg("normal_range") = 2,
+      py::arg("angle_range") = 3, py::arg("threshold") = 0.89,
+      "Surface-normal edges (0/1, H x W) of a metric depth image (NaN = no depth)");
+  m.def(
+      "simple_cycles",
+      [](int n, const std::vector<std::pair<int, int>>& edges, std::size_t max_cycles) {
+        std::vector<topology::MultigraphEdge> e;
+        for (const auto& [a, b] : edges) e.push_back({a, b});
+        topology::CycleLimits l;
+        l.max_cycles = max_cycles;
+        const topology::CycleSearch s = topology::simple_cycles(n, e, l);
+        py::dict d;
+        d["cycles"] = s.cycles;
+        d["complete"] = s.complete;
+        return d;
+      },
+      py::arg("vertex_count"), py::arg("edges"), py::arg("max_cycles") = 100000,
+      "All simple cycles of a multigraph (edge-id lists; loops and parallel edges allowed)");
+  m.def(
+      "skeleton_graph",
+      [](py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> thinned) {
+        const topology::SkeletonGraph g =
+            topology::skeleton_graph(image_from(thinned, "skeleton_graph"));
+        py::dict d;
+        std::vector<std::pair<int, int>> edges;
+        std::vector<std::vector<std::array<int, 2>>> paths;
+        for (const auto& e : g.edges) {
+          edges.emplace_back(e.a, e.b);
+          std::vector<std::array<int, 2>> p;
+          for (const auto& q : e.path) p.push_back({q.x(), q.y()});
+          paths.push_back(std::move(p));
+        }
+        d["vertex_count"] = g.vertices.size();
+        d["edges"] = edges;
+        d["paths"] = paths;
+        return d;
+      },
+      py::arg("thinned"),
+      "Skeleton multigraph of a thinned image: vertex_count, edges (a, b), paths of (u, v)");
   m.def(
       "turning_distance",
       [](py::array_t<double, py::array::c_style | py::array::forcecast> a,

@@ -17,6 +17,7 @@ find_path(KDL_INCLUDE_DIR kdl/tree.hpp REQUIRED)
 find_library(KDL_LIBRARY orocos-kdl REQUIRED)
 hemline_add_module(vision
   SOURCES vision/plane.cpp vision/corners.cpp vision/segmentation.cpp vision/thinning.cpp
+          vision/depth_edges.cpp
   PUBLIC_DEPS hemline::core
   PRIVATE_DEPS opencv::core opencv::imgproc OpenMP::OpenMP_CXX)
 

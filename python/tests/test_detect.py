@@ -43,3 +43,27 @@ def test_detect_spread_on_a_simulated_pants_frame():
         assert np.linalg.norm(mid - (t["a"] + t["b"]) / 2) < 0.015
     with pytest.raises(ValueError, match="no scene"):
         hemline.spread_test_workcell("nope")
+
+
+def test_thinning_graph_and_cycles():
+    im = np.zeros((60, 80), np.uint8)
+    im[10:50, 10:70] = 1
+    im[15:45, 15:65] = 0  # a 5 px thick frame
+    t = hemline.zhang_suen_thinning(im)
+    assert t.shape == im.shape and t.max() == 1 and (t <= im).all()
+    g = hemline.skeleton_graph(t)
+    c = hemline.simple_cycles(g["vertex_count"], g["edges"])
+    assert c["complete"] and len(c["cycles"]) == 1
+    k4 = [(a, b) for a in range(4) for b in range(a + 1, 4)]
+    assert len(hemline.simple_cycles(4, k4)["cycles"]) == 7
+    with pytest.raises(ValueError, match="outside"):
+        hemline.simple_cycles(2, [(0, 5)])
+
+
+def test_depth_normal_edges_on_a_step():
+    cam = hemline.spread_test_workcell("pants-size0-pose0-black").camera
+    K = cam.intrinsics
+    d = np.ones((K.height, K.width), np.float32)
+    d[200:300, 250:400] = 0.9
+    e = hemline.depth_normal_edges(d, cam)
+    assert e[200:300, 245:255].sum() > 50 and e[100:150, 100:150].sum() == 0

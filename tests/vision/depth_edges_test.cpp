@@ -1,0 +1,138 @@
+// Surface-normal depth edges on analytic depth images (steps, creases, flat planes); the
+// motion-aware temporal average.
+#include "hemline/vision/depth_edges.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "hemline/core/error.hpp"
+#include "test_util.hpp"
+
+using namespace hemline;
+using namespace hemline::vision;
+
+namespace {
+
+const Camera& cam() {
+  static const Camera c(Intrinsics::from_fov(160, 120, 57, 43), Pose());
+  return c;
+}
+
+// A plane 1 m away with a raised 40 × 30 px block (10 cm nearer) and a roof crease at u = 120:
+// the depth along a view ray for the plane tilted by ±30° about the crease line.
+DepthImage scene() {
+  DepthImage d(160, 120, 1.0F);
+  const Intrinsics& K = cam().intrinsics();
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) {
+      if (u >= 30 && u < 70 && v >= 40 && v < 70) d(u, v) = 0.9F;
+      if (u >= 100) {  // roof: z = 1 − tan(30°) |x − x0| along the ray
+        const double x0 = (120 - K.cx) / K.fx, xr = (u - K.cx) / K.fx;
+        const double t = std::tan(M_PI / 6) * (xr > x0 ? 1 : -1);
+        d(u, v) =
+            static_cast<float>((1 + t * x0) / (1 + t * xr));  // ray ∩ plane through the crease
+      }
+    }
+  return d;
+}
+
+}  // namespace
+
+TEST(DepthNormalEdges, FindsStepsAndCreasesNotPlanes) {
+  DepthEdgeOptions o;
+  o.median = 1;
+  const BinaryImage e = depth_normal_edges(scene(), cam(), o);
+  auto near_feature = [](int u, int v, int r) {
+    const bool step = (std::abs(u - 30) <= r || std::abs(u - 69) <= r) && v >= 40 - r && v < 70 + r;
+    const bool step2 =
+        (std::abs(v - 40) <= r || std::abs(v - 69) <= r) && u >= 30 - r && u < 70 + r;
+    const bool crease = std::abs(u - 120) <= r || std::abs(u - 100) <= r;
+    return step || step2 || crease;
+  };
+  int on = 0, on_total = 0, off = 0;
+  for (int v = 8; v < 112; ++v)
+    for (int u = 8; u < 152; ++u) {
+      if (near_feature(u, v, 1)) ++on_total, on += e(u, v);
+      if (!near_feature(u, v, 8)) off += e(u, v);
+    }
+  EXPECT_GT(on, on_total * 0.8) << "edges along steps and the crease";
+  EXPECT_EQ(off, 0) << "no edges on the planes";
+  // Missing depth next to a valid pixel is an edge (silhouette); NaN pixels are not edges.
+  DepthImage d = scene();
+  for (int v = 0; v < 120; ++v) d(5, v) = std::nanf("");
+  const BinaryImage e2 = depth_normal_edges(d, cam(), o);
+  EXPECT_EQ(e2(7, 60), 1);  // its normal needs u = 5 (normal range 2)
+  EXPECT_EQ(e2(5, 60), 0);
+}
+
+TEST(DepthNormalEdges, MedianRemovesSpeckle) {
+  DepthImage d(160, 120, 1.0F);
+  std::mt19937 rng(2);
+  std::uniform_int_distribution<int> U(10, 149), V(10, 109);
+  for (int k = 0; k < 40; ++k) d(U(rng), V(rng)) = 0.8F;  // isolated outliers
+  int with = 0, without = 0;
+  DepthEdgeOptions o;
+  const BinaryImage a = depth_normal_edges(d, cam(), o);
+  o.median = 1;
+  const BinaryImage b = depth_normal_edges(d, cam(), o);
+  for (std::size_t i = 0; i < a.size(); ++i) with += a.pixels()[i], without += b.pixels()[i];
+  EXPECT_EQ(with, 0);
+  EXPECT_GT(without, 100);
+}
+
+TEST(DepthNormalEdges, MedianNetworkEqualsSorting) {
+  // The 3 × 3 fast path against the general one (5 × 5 windows use sorting throughout): the
+  // median-filtered result feeds the normals, so compare edge images of random terrain with
+  // median 3 against a reference built from a sorted 3 × 3 median.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> U(0.9F, 1.1F);
+  DepthImage d(160, 120, 1.0F);
+  for (auto& x : d.pixels()) x = U(rng);
+  DepthImage ref(160, 120, 1.0F);
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) {
+      std::vector<float> w;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du)
+          if (u + du >= 0 && v + dv >= 0 && u + du < 160 && v + dv < 120)
+            w.push_back(d(u + du, v + dv));
+      std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+      ref(u, v) = w[w.size() / 2];
+    }
+  DepthEdgeOptions o;
+  const BinaryImage a = depth_normal_edges(d, cam(), o);
+  o.median = 1;
+  const BinaryImage b = depth_normal_edges(ref, cam(), o);
+  EXPECT_EQ(a.pixels(), b.pixels());
+}
+
+TEST(DepthNormalEdges, BadInput) {
+  DepthEdgeOptions o;
+  o.median = 2;
+  EXPECT_INVALID(depth_normal_edges(scene(), cam(), o), "median");
+  EXPECT_INVALID(depth_normal_edges(DepthImage(10, 10, 1.0F), cam()), "10 x 10");
+}
+
+TEST(DepthAverager, AveragesStillPixelsAndRestartsMovingOnes) {
+  DepthAverager avg(4, 0.01);
+  std::mt19937 rng(1);
+  std::normal_distribution<float> noise(0, 0.002F);
+  for (int f = 0; f < 4; ++f) {
+    DepthImage d(50, 1, 1.0F);
+    for (auto& x : d.pixels()) x += noise(rng);
+    d(0, 0) = f < 3 ? 1.0F : 1.5F;  // pixel 0 moves in the last frame
+    d(1, 0) = std::nanf("");        // pixel 1 never has depth
+    avg.add(d);
+  }
+  double s = 0;
+  for (int u = 2; u < 50; ++u) s += (avg.mean()(u, 0) - 1) * (avg.mean()(u, 0) - 1);
+  EXPECT_LT(std::sqrt(s / 48), 0.0016);  // ≈ 0.002 / √4
+  EXPECT_FLOAT_EQ(avg.mean()(0, 0), 1.5F);
+  EXPECT_TRUE(std::isnan(avg.mean()(1, 0)));
+  EXPECT_INVALID(avg.add(DepthImage(3, 3, 1.0F)), "3 x 3");
+  EXPECT_INVALID(DepthAverager(0, 0.01), "frames");
+}
