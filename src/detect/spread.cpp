@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hemline/core/error.hpp"
+#include "hemline/core/polyline.hpp"
 
 namespace hemline::detect {
 namespace {
@@ -414,21 +415,8 @@ SpreadDetection detect_spread(const Frame& frame, const SpreadDetectorOptions& o
     o.a = out.to_world(out.polygon[f.from]);
     o.b = out.to_world(out.polygon[f.to]);
     o.rectangle = {o.a, o.b, o.b + h * nrm, o.a + h * nrm};
-    const double len = 2 * ((o.b - o.a).norm() + h);
-    const int count = std::max(4, static_cast<int>(std::lround(len / options.abcm_spacing_m)));
-    for (int k = 0; k < count; ++k) {
-      double s = len * k / count;
-      for (int e = 0; e < 4; ++e) {
-        const Eigen::Vector3d& p = o.rectangle[e];
-        const Eigen::Vector3d& q = o.rectangle[(e + 1) % 4];
-        const double l = (q - p).norm();
-        if (s <= l || e == 3) {
-          o.abcm_points.push_back(p + (l > 0 ? s / l : 0.0) * (q - p));
-          break;
-        }
-        s -= l;
-      }
-    }
+    o.abcm_points = resample_closed_polyline(std::span<const Eigen::Vector3d>(o.rectangle),
+                                             options.abcm_spacing_m, 4, "detect_spread");
     out.openings.push_back(std::move(o));
   }
   // Skeleton (5.3.1): the centre keeps its place relative to the polygon centroid (template

@@ -1,5 +1,7 @@
 #include "hemline/model/abcm.hpp"
 
+#include "hemline/core/polyline.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -135,33 +137,7 @@ std::vector<Vec3> Abcm::points(const ConstraintSystem& s) const {
 }
 
 std::vector<Vec3> resample_closed(std::span<const Vec3> c, double spacing) {
-  require(std::isfinite(spacing) && spacing > 0, "resample_closed: spacing = ", spacing,
-          " must be finite and > 0");
-  require(c.size() >= 3, "resample_closed: a closed curve needs at least 3 points, got ", c.size());
-  for (std::size_t i = 0; i < c.size(); ++i)
-    require(c[i].allFinite(), "resample_closed: point ", i, " is not finite");
-  const topology::Loop3 loop(c.begin(), c.end());
-  const double L = topology::arc_length(loop);
-  require(L > 0, "resample_closed: the curve has zero length");
-  const int n = std::max(4, static_cast<int>(std::lround(L / spacing)));
-  const double step = L / n;
-  std::vector<Vec3> out;
-  std::size_t seg = 0;
-  double seg_start = 0;
-  for (int k = 0; k < n; ++k) {
-    const double s = k * step;
-    while (true) {
-      const double len = (c[(seg + 1) % c.size()] - c[seg]).norm();
-      if (s <= seg_start + len || seg + 1 >= c.size()) {
-        const double t = len > 0 ? std::clamp((s - seg_start) / len, 0.0, 1.0) : 0.0;
-        out.push_back(c[seg] + t * (c[(seg + 1) % c.size()] - c[seg]));
-        break;
-      }
-      seg_start += len;
-      ++seg;
-    }
-  }
-  return out;
+  return resample_closed_polyline(c, spacing, 4, "resample_closed");
 }
 
 Abcm add_abcm(ConstraintSystem& s, std::span<const Vec3> loop, const AbcmParams& p) {

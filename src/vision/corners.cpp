@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hemline/core/error.hpp"
+#include "hemline/core/polyline.hpp"
 
 namespace hemline::vision {
 namespace {
@@ -30,26 +31,8 @@ void CssOptions::validate(const char* who) const {
 
 std::vector<Eigen::Vector2d> resample_closed(const std::vector<Eigen::Vector2d>& curve,
                                              double spacing) {
-  check_curve(curve, 3, "resample_closed");
-  require(std::isfinite(spacing) && spacing > 0, "resample_closed: spacing ", spacing,
-          " must be > 0");
-  const std::size_t n = curve.size();
-  std::vector<double> cum(n + 1, 0.0);
-  for (std::size_t i = 0; i < n; ++i) cum[i + 1] = cum[i] + (curve[(i + 1) % n] - curve[i]).norm();
-  const double len = cum[n];
-  require(len > 0, "resample_closed: the curve has zero length");
-  const int m = std::max(8, static_cast<int>(std::lround(len / spacing)));
-  std::vector<Eigen::Vector2d> out;
-  out.reserve(m);
-  std::size_t seg = 0;
-  for (int k = 0; k < m; ++k) {
-    const double s = len * k / m;
-    while (seg + 1 < n && cum[seg + 1] <= s) ++seg;
-    const double l = cum[seg + 1] - cum[seg];
-    const double t = l > 0 ? (s - cum[seg]) / l : 0.0;
-    out.push_back(curve[seg] + t * (curve[(seg + 1) % n] - curve[seg]));
-  }
-  return out;
+  return resample_closed_polyline(std::span<const Eigen::Vector2d>(curve), spacing, 8,
+                                  "resample_closed");
 }
 
 std::vector<double> curvature(const std::vector<Eigen::Vector2d>& curve, double sigma) {
