@@ -1,0 +1,71 @@
+// The opening of a garment held up in front of the depth camera (thesis 4.3.2): surface-normal
+// edges → Zhang–Suen thinning → skeleton multigraph → all simple cycles (bounded) → the cycle
+// that best meets the length and convexity criteria (Fig. 4.13) → back-projected to 3-D (CSS
+// corner polygon, and points 1 cm apart for an ABCM). The robot's grasp and the boundary grasp
+// (4.3.1, 4.3.3) are not part of this function.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hemline/core/camera.hpp"
+#include "hemline/core/image.hpp"
+#include "hemline/topology/cycles.hpp"
+#include "hemline/vision/corners.hpp"
+#include "hemline/vision/depth_edges.hpp"
+
+namespace hemline::detect {
+
+struct PixelBox {
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;  ///< [u0, u1) × [v0, v1)
+};
+
+struct HeldOptions {
+  vision::DepthEdgeOptions edges;
+  std::optional<PixelBox> roi;       ///< region of interest (e.g. around the hand); else the image
+  double expected_length_m = 0.0;    ///< opening circumference; 0 = no length criterion
+  double length_tolerance = 0.5;     ///< accepted: |length / expected − 1| ≤ this
+  int search_radius = 2;             ///< p*: nearest pixel within this of an edge pixel
+  int side_offset = 4;               ///< the left/right pixels of the convexity test
+  double min_convex_ratio = 0.5;     ///< the selected cycle must reach this
+  int min_cycle_px = 30;             ///< shorter cycles (thinning artefacts) are not candidates
+  int prefilter_min_edge_px = 60;    ///< edges at least this long are pre-tested for convexity …
+  double prefilter_min_ratio = 0.2;  ///< … and dropped below this ratio before the cycle search
+  topology::CycleLimits limits{20000, 200000};
+  double abcm_spacing_m = 0.01;
+  vision::CssOptions corners;
+  void validate(const std::string& who) const;
+};
+
+enum class HeldStatus { Ok, NoCycle, NoMatch };
+const char* to_string(HeldStatus s);
+
+struct HeldDetection {
+  HeldStatus status = HeldStatus::NoCycle;
+  std::string message;
+  BinaryImage edges, thinned;
+  int graph_vertices = 0, graph_edges = 0, prefiltered_edges = 0;
+  std::size_t cycles = 0;
+  bool search_complete = true;  ///< false: the cycle limit was hit (the result may miss cycles)
+  std::vector<Eigen::Vector2i> cycle_px;  ///< the selected cycle, closed
+  double convex_ratio = 0;
+  double length_m = 0;  ///< 3-D length of the cycle, sampled every 4 px (no staircase excess)
+  /// CSS corners back-projected (world); a cycle without corners (round) gets 12 vertices
+  /// evenly spaced along it instead.
+  std::vector<Eigen::Vector3d> boundary;
+  std::vector<Eigen::Vector3d> abcm_points;  ///< abcm_spacing_m apart (world)
+  double edges_ms = 0, thinning_ms = 0, graph_ms = 0, cycles_ms = 0, select_ms = 0, total_ms = 0;
+};
+
+/// Share of a pixel chain's points that satisfy the convexity criterion of Fig. 4.13: the nearest
+/// pixel p* within `radius` is closer to the camera than the pixels `offset` to the left and right
+/// of the chain (no depth there counts as farther). `closed`: the chain wraps around.
+double convexity_ratio(const std::vector<Eigen::Vector2i>& chain, const DepthImage& depth,
+                       int radius, int offset, bool closed);
+
+/// @throws InvalidArgument for a depth image whose size differs from the camera's, or bad options.
+HeldDetection detect_held(const DepthImage& depth, const Camera& camera,
+                          const HeldOptions& options = {});
+
+}  // namespace hemline::detect

@@ -1,0 +1,207 @@
+#include "hemline/detect/held.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "hemline/core/error.hpp"
+#include "hemline/core/polyline.hpp"
+#include "hemline/topology/skeleton_graph.hpp"
+#include "hemline/vision/thinning.hpp"
+
+namespace hemline::detect {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// The nearest (smallest depth) pixel within `radius` of p; (−1, −1) if none has depth.
+Eigen::Vector2i nearest(const DepthImage& d, const Eigen::Vector2i& p, int radius) {
+  Eigen::Vector2i best(-1, -1);
+  float z = std::numeric_limits<float>::infinity();
+  for (int dv = -radius; dv <= radius; ++dv)
+    for (int du = -radius; du <= radius; ++du) {
+      const int u = p.x() + du, v = p.y() + dv;
+      if (!d.contains(u, v) || !(d(u, v) < z)) continue;
+      z = d(u, v);
+      best = {u, v};
+    }
+  return best;
+}
+
+}  // namespace
+
+void HeldOptions::validate(const std::string& who) const {
+  edges.validate(who);
+  corners.validate(who.c_str());
+  require(std::isfinite(expected_length_m) && expected_length_m >= 0, who,
+          ": expected length must be >= 0");
+  require(std::isfinite(length_tolerance) && length_tolerance > 0, who,
+          ": length tolerance must be > 0");
+  require(search_radius >= 0 && side_offset >= 1 && min_cycle_px >= 3, who,
+          ": search radius >= 0, side offset >= 1, min cycle length >= 3 px");
+  require(std::isfinite(min_convex_ratio) && min_convex_ratio >= 0 && min_convex_ratio <= 1 &&
+              std::isfinite(prefilter_min_ratio) && prefilter_min_ratio >= 0 &&
+              prefilter_min_ratio <= 1,
+          who, ": convexity ratios must lie in [0, 1]");
+  require(std::isfinite(abcm_spacing_m) && abcm_spacing_m > 0, who, ": ABCM spacing must be > 0");
+  if (roi) require(roi->u0 < roi->u1 && roi->v0 < roi->v1, who, ": empty region of interest");
+}
+
+const char* to_string(HeldStatus s) {
+  switch (s) {
+    case HeldStatus::Ok:
+      return "ok";
+    case HeldStatus::NoCycle:
+      return "no_cycle";
+    case HeldStatus::NoMatch:
+      return "no_match";
+  }
+  return "?";
+}
+
+double convexity_ratio(const std::vector<Eigen::Vector2i>& c, const DepthImage& d, int radius,
+                       int offset, bool closed) {
+  const int n = static_cast<int>(c.size());
+  if (n < 3) return 0.0;
+  int good = 0, tested = 0;
+  for (int i = 0; i < n; ++i) {
+    const int a = closed ? (i - 2 + n) % n : std::max(0, i - 2);
+    const int b = closed ? (i + 2) % n : std::min(n - 1, i + 2);
+    const Eigen::Vector2d t = (c[b] - c[a]).cast<double>();
+    if (t.norm() == 0) continue;
+    ++tested;
+    const Eigen::Vector2i s = nearest(d, c[i], radius);
+    if (s.x() < 0) continue;
+    const Eigen::Vector2d nrm = Eigen::Vector2d(-t.y(), t.x()).normalized() * offset;
+    const float z = d(s.x(), s.y());
+    bool ok = true;
+    for (int side : {-1, 1}) {
+      const int u = static_cast<int>(std::lround(c[i].x() + side * nrm.x()));
+      const int v = static_cast<int>(std::lround(c[i].y() + side * nrm.y()));
+      if (d.contains(u, v) && std::isfinite(d(u, v)) && !(z < d(u, v))) ok = false;
+    }
+    good += ok;
+  }
+  return tested > 0 ? static_cast<double>(good) / tested : 0.0;
+}
+
+HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const HeldOptions& o) {
+  const auto t0 = Clock::now();
+  o.validate("detect_held");
+  const Intrinsics& K = camera.intrinsics();
+  require(depth.width() == K.width && depth.height() == K.height, "detect_held: depth is ",
+          depth.width(), " x ", depth.height(), ", the camera ", K.width, " x ", K.height);
+  HeldDetection out;
+  auto t = Clock::now();
+  out.edges = vision::depth_normal_edges(depth, camera, o.edges);
+  if (o.roi)
+    for (int v = 0; v < depth.height(); ++v)
+      for (int u = 0; u < depth.width(); ++u)
+        if (u < o.roi->u0 || u >= o.roi->u1 || v < o.roi->v0 || v >= o.roi->v1) out.edges(u, v) = 0;
+  out.edges_ms = ms_since(t);
+  t = Clock::now();
+  out.thinned = vision::zhang_suen_thinning(out.edges);
+  out.thinning_ms = ms_since(t);
+  t = Clock::now();
+  topology::SkeletonGraph g = topology::skeleton_graph(out.thinned);
+  // Long edges that fail the convexity test cannot be the rim: dropped before the search.
+  std::vector<int> kept;
+  for (int e = 0; e < static_cast<int>(g.edges.size()); ++e) {
+    const auto& p = g.edges[e].path;
+    if (static_cast<int>(p.size()) >= o.prefilter_min_edge_px &&
+        convexity_ratio(p, depth, o.search_radius, o.side_offset, g.edges[e].a == g.edges[e].b) <
+            o.prefilter_min_ratio) {
+      ++out.prefiltered_edges;
+      continue;
+    }
+    kept.push_back(e);
+  }
+  std::vector<topology::MultigraphEdge> me;
+  for (int e : kept) me.push_back({g.edges[e].a, g.edges[e].b});
+  out.graph_vertices = static_cast<int>(g.vertices.size());
+  out.graph_edges = static_cast<int>(g.edges.size());
+  out.graph_ms = ms_since(t);
+  t = Clock::now();
+  const topology::CycleSearch cs = topology::simple_cycles(out.graph_vertices, me, o.limits);
+  out.cycles = cs.cycles.size();
+  out.search_complete = cs.complete;
+  out.cycles_ms = ms_since(t);
+  t = Clock::now();
+  auto point_of = [&](const Eigen::Vector2i& p) -> std::optional<Eigen::Vector3d> {
+    // View ray at p ∩ the plane parallel to the image through the nearest pixel's point.
+    const Eigen::Vector2i s = nearest(depth, p, o.search_radius);
+    if (s.x() < 0) return std::nullopt;
+    return camera.unproject(p.x(), p.y(), depth(s.x(), s.y()));
+  };
+  double best_ratio = -1;
+  for (const auto& c : cs.cycles) {
+    std::vector<int> edges;
+    for (int k : c) edges.push_back(kept[k]);
+    const std::vector<Eigen::Vector2i> px = g.cycle_pixels(edges);
+    if (static_cast<int>(px.size()) < o.min_cycle_px) continue;
+    double len = 0;
+    std::optional<Eigen::Vector3d> prev, first;
+    for (std::size_t k = 0; k < px.size(); k += 4) {
+      const auto q = point_of(px[k]);
+      if (!q) continue;
+      if (prev) len += (*q - *prev).norm();
+      if (!first) first = q;
+      prev = q;
+    }
+    if (prev && first) len += (*first - *prev).norm();
+    if (o.expected_length_m > 0 && std::abs(len / o.expected_length_m - 1) > o.length_tolerance)
+      continue;
+    const double r = convexity_ratio(px, depth, o.search_radius, o.side_offset, true);
+    if (r > best_ratio) {
+      best_ratio = r;
+      out.cycle_px = px;
+      out.convex_ratio = r;
+      out.length_m = len;
+    }
+  }
+  out.select_ms = ms_since(t);
+  auto finish = [&](HeldStatus s, std::string msg) {
+    out.status = s;
+    out.message = std::move(msg);
+    out.total_ms = ms_since(t0);
+    return out;
+  };
+  if (cs.cycles.empty())
+    return finish(HeldStatus::NoCycle,
+                  to_message("no cycle in the skeleton graph (", out.graph_edges, " edges, ",
+                             out.prefiltered_edges, " dropped by the convexity pre-test)",
+                             cs.complete ? "" : "; the cycle search hit its limit"));
+  if (best_ratio < o.min_convex_ratio)
+    return finish(HeldStatus::NoMatch,
+                  to_message(out.cycles, " cycles, none ",
+                             o.expected_length_m > 0 ? "of the expected length " : "",
+                             "with a convex ratio >= ", o.min_convex_ratio,
+                             best_ratio >= 0 ? to_message(" (best ", best_ratio, ")") : ""));
+  // 3-D: the corner polygon and the 1 cm points.
+  const Eigen::Isometry3d X = camera.X_world_camera().isometry();
+  std::vector<Eigen::Vector3d> chain;
+  std::vector<Eigen::Vector2d> chain2;
+  for (const auto& p : out.cycle_px)
+    if (const auto q = point_of(p)) chain.push_back(X * *q), chain2.push_back(p.cast<double>());
+  if (chain.size() >= 8) {
+    const auto curve = vision::resample_closed(chain2, 2.0);
+    std::vector<int> corners = vision::css_corners(curve, o.corners);
+    if (corners.size() < 3) {
+      corners.clear();
+      for (int k = 0; k < 12; ++k) corners.push_back(static_cast<int>(curve.size() * k / 12));
+    }
+    for (int c : corners) {
+      const Eigen::Vector2i p(static_cast<int>(std::lround(curve[c].x())),
+                              static_cast<int>(std::lround(curve[c].y())));
+      if (const auto q = point_of(p)) out.boundary.push_back(X * *q);
+    }
+    out.abcm_points = resample_closed_polyline(std::span<const Eigen::Vector3d>(chain),
+                                               o.abcm_spacing_m, 4, "detect_held");
+  }
+  return finish(HeldStatus::Ok, {});
+}
+
+}  // namespace hemline::detect

@@ -1,0 +1,129 @@
+// The held-up opening detector on analytic depth images (a convex rim ridge and a concave
+// valley), its statuses, and the real mug scene of ../shared/data/pcl-kinect-scenes.
+#include "hemline/detect/held.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hemline/core/error.hpp"
+#include "hemline/io/pcd.hpp"
+#include "test_util.hpp"
+
+using namespace hemline;
+using namespace hemline::detect;
+
+namespace {
+
+const Camera& cam() {
+  static const Camera c(Intrinsics::from_fov(320, 240, 57, 43), Pose());
+  return c;
+}
+
+// Depth rises away from a ridge circle (radius 50 px around (110, 120): the rim, nearest the
+// camera) and falls towards a valley circle (radius 40 px around (240, 120)).
+DepthImage rim_and_valley() {
+  DepthImage d(320, 240, 1.0F);
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const double r1 = std::hypot(u - 110, v - 120), r2 = std::hypot(u - 240, v - 120);
+      double z = 1.0;
+      if (r1 < 75) z = 0.8 + 0.003 * std::abs(r1 - 50);
+      if (r2 < 60) z = 1.0 + 0.003 * (20 - std::abs(r2 - 40));
+      d(u, v) = static_cast<float>(z);
+    }
+  return d;
+}
+
+}  // namespace
+
+TEST(DetectHeld, FindsTheConvexRimNotTheValley) {
+  const HeldDetection h = detect_held(rim_and_valley(), cam());
+  ASSERT_EQ(h.status, HeldStatus::Ok) << h.message;
+  EXPECT_TRUE(h.search_complete);
+  EXPECT_GE(h.cycles, 2U);
+  EXPECT_GT(h.convex_ratio, 0.8);
+  // The selected cycle runs along the ridge.
+  double worst = 0;
+  for (const auto& p : h.cycle_px)
+    worst = std::max(worst, std::abs(std::hypot(p.x() - 110.0, p.y() - 120.0) - 50));
+  EXPECT_LT(worst, 4) << "px off the ridge";
+  // Its 3-D length: a circle of 50 px at 0.8 m.
+  const double expected = 2 * M_PI * 50 * 0.8 / cam().intrinsics().fx;
+  EXPECT_NEAR(h.length_m, expected, 0.1 * expected);
+  EXPECT_GE(h.boundary.size(), 3U);
+  ASSERT_GE(h.abcm_points.size(), 10U);
+  for (const auto& p : h.abcm_points) EXPECT_NEAR(p.z(), 0.8, 0.02);
+  // A length criterion that excludes it: no match, said so.
+  HeldOptions o;
+  o.expected_length_m = 3 * expected;
+  const HeldDetection n = detect_held(rim_and_valley(), cam(), o);
+  EXPECT_EQ(n.status, HeldStatus::NoMatch) << n.message;
+  // A region of interest around the valley only: no convex cycle.
+  o = {};
+  o.roi = PixelBox{180, 60, 310, 180};
+  EXPECT_NE(detect_held(rim_and_valley(), cam(), o).status, HeldStatus::Ok);
+}
+
+TEST(DetectHeld, FlatSceneHasNoCycleAndLimitsAreReported) {
+  const HeldDetection h = detect_held(DepthImage(320, 240, 1.0F), cam());
+  EXPECT_EQ(h.status, HeldStatus::NoCycle) << h.message;
+  HeldOptions o;
+  o.limits.max_cycles = 1;
+  const HeldDetection l = detect_held(rim_and_valley(), cam(), o);
+  EXPECT_FALSE(l.search_complete);
+  EXPECT_INVALID(detect_held(DepthImage(10, 10, 1.0F), cam()), "10 x 10");
+  o = {};
+  o.min_convex_ratio = 2;
+  EXPECT_INVALID(detect_held(rim_and_valley(), cam(), o), "[0, 1]");
+}
+
+TEST(DetectHeld, RealMugScene) {
+  HEMLINE_REQUIRE_SHARED_DATA(data);
+  const auto f = data / "pcl-kinect-scenes" / "table_scene_mug_stereo_textured.pcd";
+  if (!std::filesystem::exists(f)) GTEST_SKIP() << f << " absent";
+  const OrganizedCloud c = io::read_pcd(f);
+  ASSERT_EQ(c.width(), 640);
+  // The cloud is in the camera frame: its z is the depth; a 525 px focal length (PCL's default).
+  DepthImage d(640, 480, std::nanf(""));
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      const Eigen::Vector3f& p = c.xyz()[static_cast<std::size_t>(v) * 640 + u];
+      if (p.allFinite()) d(u, v) = p.z();
+    }
+  Intrinsics K;
+  K.width = 640, K.height = 480, K.fx = K.fy = 525, K.cx = 319.5, K.cy = 239.5;
+  HeldOptions o;
+  o.expected_length_m = 0.12;  // the handle's hole, roughly
+  const HeldDetection h = detect_held(d, Camera(K, Pose()), o);
+  int edges = 0;
+  for (auto e : h.edges.pixels()) edges += e;
+  std::printf(
+      "mug scene: %d edge px, skeleton graph %d vertices / %d edges (%d pre-filtered), %zu "
+      "cycles (complete %d), status %s, selected cycle %zu px, convex ratio %.2f, length "
+      "%.3f m, %.1f ms\n",
+      edges, h.graph_vertices, h.graph_edges, h.prefiltered_edges, h.cycles,
+      h.search_complete ? 1 : 0, to_string(h.status), h.cycle_px.size(), h.convex_ratio, h.length_m,
+      h.total_ms);
+  if (!h.cycle_px.empty()) {
+    Eigen::Vector2i lo = h.cycle_px[0], hi = h.cycle_px[0];
+    for (const auto& p : h.cycle_px) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    std::printf("mug scene: selected cycle spans u %d..%d, v %d..%d\n", lo.x(), hi.x(), lo.y(),
+                hi.y());
+  }
+  EXPECT_GT(edges, 1000);
+  EXPECT_GT(h.graph_edges, 0);
+  // With a region of interest around the handle (as the robot's hand would give it).
+  o.roi = PixelBox{420, 260, 500, 370};
+  const HeldDetection r = detect_held(d, Camera(K, Pose()), o);
+  std::printf(
+      "mug scene, ROI around the handle: %zu cycles (complete %d), status %s, cycle %zu px, "
+      "convex ratio %.2f, length %.3f m\n",
+      r.cycles, r.search_complete ? 1 : 0, to_string(r.status), r.cycle_px.size(), r.convex_ratio,
+      r.length_m);
+  if (!r.cycle_px.empty()) {
+    Eigen::Vector2i lo = r.cycle_px[0], hi = r.cycle_px[0];
+    for (const auto& p : r.cycle_px) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    std::printf("  spans u %d..%d, v %d..%d\n", lo.x(), hi.x(), lo.y(), hi.y());
+  }
+}
