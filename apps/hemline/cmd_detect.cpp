@@ -10,7 +10,9 @@
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
 #include "hemline/detect/figures.hpp"
+#include "hemline/detect/held.hpp"
 #include "hemline/detect/spread.hpp"
+#include "hemline/io/image_io.hpp"
 #include "hemline/io/sequence.hpp"
 #include "hemline/sim/spread_scenes.hpp"
 
@@ -111,7 +113,7 @@ struct Stat {
 
 void add_detect(CLI::App& app) {
   auto* detect =
-      app.add_subcommand("detect", "Opening detection (thesis 4.2: garments spread on a table)");
+      app.add_subcommand("detect", "Opening detection (thesis 4.2 spread on a table, 4.3 held up)");
   detect->require_subcommand(1);
 
   // detect spread
@@ -150,6 +152,95 @@ void add_detect(CLI::App& app) {
       }
       std::cout << "time " << d.total_ms << " ms; wrote " << o->out
                 << "/{detection.json,segmentation.png,openings.png,matching.svg,turning.svg}\n";
+    });
+  }
+
+  // detect held
+  {
+    auto* cmd = detect->add_subcommand(
+        "held", "The opening of a garment held up before the camera (thesis 4.3.2) in one frame");
+    struct Opts {
+      std::string input, out = "out/detect-held";
+      int frame = 0;
+      double length = 0;
+      std::vector<int> roi;
+      int average = 1;
+      int normal_range = 2;
+      double threshold = 0.89;
+    };
+    auto o = std::make_shared<Opts>();
+    cmd->add_option("SEQUENCE", o->input, "Recorded sequence directory (hemline-sequence)")
+        ->required();
+    cmd->add_option("--frame", o->frame, "Frame index (default 0)");
+    cmd->add_option("--length", o->length, "Expected opening circumference (m; 0 = any)");
+    cmd->add_option("--roi", o->roi, "Region of interest u0 v0 u1 v1 (pixels)")->expected(4);
+    cmd->add_option("--average", o->average,
+                    "Average the depth of this many frames ending at --frame (motion-aware)");
+    cmd->add_option("--normal-range", o->normal_range, "Normal from points this many px away");
+    cmd->add_option("--threshold", o->threshold, "Edge where the mean normal cosine is below");
+    cmd->add_option("--out", o->out, "Output directory (JSON + pictures)");
+    cmd->callback([o] {
+      const io::SequenceReader seq(o->input);
+      require(o->average >= 1 && o->average <= o->frame + 1, "--average ", o->average,
+              " must lie in [1, frame + 1]");
+      require(o->frame >= 0 && static_cast<std::size_t>(o->frame) < seq.size(), o->input,
+              ": frame ", o->frame, " out of range (", seq.size(), " frames)");
+      const Frame f = seq.frame(o->frame);
+      require(f.depth.size() == f.cloud.size(), o->input, ": frame ", o->frame,
+              " has no depth image");
+      vision::DepthAverager avg(o->average);
+      for (int k = o->frame - o->average + 1; k <= o->frame; ++k) avg.add(seq.frame(k).depth);
+      detect::HeldOptions opts;
+      opts.expected_length_m = o->length;
+      opts.edges.normal_range = o->normal_range;
+      opts.edges.threshold = o->threshold;
+      if (!o->roi.empty()) opts.roi = detect::PixelBox{o->roi[0], o->roi[1], o->roi[2], o->roi[3]};
+      const detect::HeldDetection h = detect::detect_held(avg.mean(), f.camera, opts);
+      const fs::path dir = o->out;
+      fs::create_directories(dir);
+      // Fig. 4.11: edges, thinned edges, the selected cycle over the colour image.
+      const int W = f.depth.width(), H = f.depth.height();
+      ColorImage pic(3 * W, H, Rgb8{0, 0, 0});
+      for (int v = 0; v < H; ++v)
+        for (int u = 0; u < W; ++u) {
+          pic(u, v) = f.color.size() == f.depth.size() ? f.color(u, v) : Rgb8{90, 90, 90};
+          if (h.edges(u, v)) pic(W + u, v) = Rgb8{255, 255, 255};
+          if (h.thinned(u, v)) pic(2 * W + u, v) = Rgb8{200, 200, 200};
+        }
+      for (const auto& p : h.cycle_px) {
+        pic(p.x(), p.y()) = Rgb8{255, 30, 30};
+        pic(2 * W + p.x(), p.y()) = Rgb8{255, 30, 30};
+      }
+      io::write_color_png(dir / "steps.png", pic);
+      json j{{"status", detect::to_string(h.status)},
+             {"message", h.message},
+             {"graph",
+              {{"vertices", h.graph_vertices},
+               {"edges", h.graph_edges},
+               {"prefiltered_edges", h.prefiltered_edges}}},
+             {"cycles", h.cycles},
+             {"search_complete", h.search_complete},
+             {"convex_ratio", h.convex_ratio},
+             {"length_m", h.length_m},
+             {"timings_ms",
+              {{"edges", h.edges_ms},
+               {"thinning", h.thinning_ms},
+               {"graph", h.graph_ms},
+               {"cycles", h.cycles_ms},
+               {"select", h.select_ms},
+               {"total", h.total_ms}}}};
+      json cyc = json::array(), bnd = json::array(), pts = json::array();
+      for (const auto& p : h.cycle_px) cyc.push_back({p.x(), p.y()});
+      for (const auto& p : h.boundary) bnd.push_back({p.x(), p.y(), p.z()});
+      for (const auto& p : h.abcm_points) pts.push_back({p.x(), p.y(), p.z()});
+      j["cycle_px"] = cyc;
+      j["boundary"] = bnd;
+      j["abcm_points"] = pts;
+      std::ofstream(dir / "detection.json") << j.dump(1) << "\n";
+      std::cout << "status " << detect::to_string(h.status)
+                << (h.message.empty() ? "" : " (" + h.message + ")") << "; " << h.cycles
+                << " cycles" << (h.search_complete ? "" : " (limit reached)") << "; time "
+                << h.total_ms << " ms; wrote " << o->out << "/{detection.json,steps.png}\n";
     });
   }
 

@@ -179,3 +179,19 @@ def test_detect_spread_on_a_recorded_frame(tmp_path):
     assert bad.returncode != 0 and "out of range" in bad.stderr
     bad = run("detect", "spread", seq, "--table", "0,0,0,1", check=False)
     assert bad.returncode != 0 and "non-zero" in bad.stderr
+
+
+def test_detect_held_writes_steps_and_says_what_it_found(tmp_path):
+    root = pathlib.Path(__file__).resolve().parents[2]
+    seq = tmp_path / "seq"
+    run("sim", "record", root / "data/scenes/spread_pants.json", "--script",
+        root / "data/scenes/still.json", "--out", seq)
+    out = tmp_path / "held"
+    p = run("detect", "held", seq, "--frame", "1", "--average", "2", "--normal-range", "4",
+            "--threshold", "0.8", "--out", out)
+    assert p.stdout.startswith("status ")
+    d = json.loads((out / "detection.json").read_text())
+    assert d["status"] in ("ok", "no_cycle", "no_match") and "cycles" in d
+    assert (out / "steps.png").stat().st_size > 0
+    bad = run("detect", "held", seq, "--frame", "0", "--average", "2", check=False)
+    assert bad.returncode != 0 and "--average" in bad.stderr
