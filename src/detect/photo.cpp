@@ -49,14 +49,8 @@ PhotoDetection classify_photo(const ColorImage& image,
   for (const cv::Point& p : contours[best]) outline.emplace_back(p.x, -p.y);
   if (signed_area(outline) < 0) std::reverse(outline.begin(), outline.end());
   out.contour_px = vision::resample_closed(outline, o.spacing_px);
-  const std::vector<int> c = vision::css_corners(out.contour_px, o.corners);
-  if (o.refine_corners) {
-    out.polygon_px =
-        vision::refine_corners(out.contour_px, c, static_cast<int>(std::ceil(3 * o.corners.sigma)),
-                               o.corners.max_angle_deg, 10 * o.spacing_px);
-  } else {
-    for (int k : c) out.polygon_px.push_back(out.contour_px[k]);
-  }
+  out.polygon_px =
+      vision::corner_polygon(out.contour_px, o.corners, o.refine_corners, 10 * o.spacing_px);
   require(out.polygon_px.size() >= 3, "classify_photo: the outline has ", out.polygon_px.size(),
           " corners (need 3)");
   out.classification = classify_polygon(out.polygon_px, templates);

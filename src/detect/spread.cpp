@@ -368,14 +368,7 @@ SpreadDetection detect_spread(const Frame& frame, const SpreadDetectorOptions& o
   out.contour = vision::resample_closed(outline, options.contour_spacing_m);
   if (out.contour.size() < 8)
     return finish(SpreadStatus::BadOutline, "the garment outline is too short");
-  const std::vector<int> corners = vision::css_corners(out.contour, options.corners);
-  if (options.refine_corners) {
-    out.polygon = vision::refine_corners(out.contour, corners,
-                                         static_cast<int>(std::ceil(3 * options.corners.sigma)),
-                                         options.corners.max_angle_deg, 0.03);
-  } else {
-    for (int c : corners) out.polygon.push_back(out.contour[c]);
-  }
+  out.polygon = vision::corner_polygon(out.contour, options.corners, options.refine_corners, 0.03);
   out.outline_ms = ms_since(to);
   if (out.polygon.size() < 3)
     return finish(SpreadStatus::BadOutline, to_message("the corner detector found ",

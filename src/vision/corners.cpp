@@ -178,4 +178,16 @@ std::vector<Eigen::Vector2d> refine_corners(const std::vector<Eigen::Vector2d>& 
   return out;
 }
 
+std::vector<Eigen::Vector2d> corner_polygon(const std::vector<Eigen::Vector2d>& curve,
+                                            const CssOptions& options, bool refine,
+                                            double max_shift) {
+  const std::vector<int> corners = css_corners(curve, options);
+  if (refine)
+    return refine_corners(curve, corners, static_cast<int>(std::ceil(3 * options.sigma)),
+                          options.max_angle_deg, max_shift);
+  std::vector<Eigen::Vector2d> out;
+  for (int c : corners) out.push_back(curve[c]);
+  return out;
+}
+
 }  // namespace hemline::vision

@@ -47,4 +47,11 @@ std::vector<Eigen::Vector2d> refine_corners(const std::vector<Eigen::Vector2d>& 
                                             const std::vector<int>& corners, int skip,
                                             double max_angle_deg, double max_shift);
 
+/// The polygon of a closed, uniformly sampled curve: its CSS corners, refined by refine_corners
+/// (3σ samples left out per arm, angle limit options.max_angle_deg, at most `max_shift`) when
+/// `refine` is true, else the corner samples themselves.
+std::vector<Eigen::Vector2d> corner_polygon(const std::vector<Eigen::Vector2d>& curve,
+                                            const CssOptions& options, bool refine,
+                                            double max_shift);
+
 }  // namespace hemline::vision
