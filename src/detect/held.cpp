@@ -8,14 +8,13 @@
 #include "hemline/core/polyline.hpp"
 #include "hemline/topology/skeleton_graph.hpp"
 #include "hemline/vision/thinning.hpp"
+#include "timing.hpp"
 
 namespace hemline::detect {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
+using detail::Clock;
+using detail::ms_since;
 
 // The nearest (smallest depth) pixel within `radius` of p; (−1, −1) if none has depth.
 Eigen::Vector2i nearest(const DepthImage& d, const Eigen::Vector2i& p, int radius) {

@@ -9,14 +9,13 @@
 
 #include "hemline/core/error.hpp"
 #include "hemline/core/polyline.hpp"
+#include "timing.hpp"
 
 namespace hemline::detect {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
+using detail::Clock;
+using detail::ms_since;
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
@@ -54,11 +53,6 @@ Polygon2 normalised(const Polygon2& p, double angle) {
   return out;
 }
 
-double wrap01(double s) {
-  const double r = s - std::floor(s);
-  return r >= 1.0 ? 0.0 : r;
-}
-
 }  // namespace
 
 void OpeningSearchOptions::validate(const std::string& who) const {
@@ -91,7 +85,7 @@ std::vector<PolygonOpening> find_openings(const Polygon2& polygon, const Garment
   const Polygon2 X = normalised(polygon, 0), T = normalised(t.polygon, -m.rotation);
   const std::vector<double> ax = vertex_arcs(polygon), at = vertex_arcs(t.polygon);
   auto d_arc = [&](int ti, int vj) {  // eq. 4.9, with v_R at arc u on the polygon
-    const double d = std::abs(at[ti] - wrap01(ax[vj] - m.shift));
+    const double d = std::abs(at[ti] - wrap_arc(ax[vj] - m.shift));
     return std::min(d, 1 - d);
   };
   // Approximately linear segments v_i → v_j (counterclockwise, 1 … n − 2 edges).

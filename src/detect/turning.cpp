@@ -11,16 +11,16 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
 
-double wrap01(double s) {
-  const double r = s - std::floor(s);
-  return r >= 1.0 ? 0.0 : r;
-}
-
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
 
 }  // namespace
+
+double wrap_arc(double s) {
+  const double r = s - std::floor(s);
+  return r >= 1.0 ? 0.0 : r;
+}
 
 double signed_area(const Polygon2& p) {
   double a = 0;
@@ -83,12 +83,12 @@ TurningFunction turning_function(const Polygon2& polygon) {
 TurningMatch turning_distance_at(const TurningFunction& x, const TurningFunction& y, double u) {
   require(x.size() >= 3 && y.size() >= 3 && std::isfinite(u),
           "turning_distance_at: need two turning functions and a finite shift");
-  u = wrap01(u);
+  u = wrap_arc(u);
   // Breakpoints in [0, 1): Y's steps and X's steps moved back by u.
   thread_local std::vector<double> cuts;
   cuts.clear();
   cuts.insert(cuts.end(), y.start.begin(), y.start.end());
-  for (double s : x.start) cuts.push_back(wrap01(s - u));
+  for (double s : x.start) cuts.push_back(wrap_arc(s - u));
   cuts.push_back(1.0);
   std::sort(cuts.begin(), cuts.end());
   double sum = 0, sum2 = 0;

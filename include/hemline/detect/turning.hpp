@@ -18,6 +18,9 @@ namespace hemline::detect {
 
 using Polygon2 = std::vector<Eigen::Vector2d>;
 
+/// s mod 1 in [0, 1): an arc position on a polygon of unit perimeter.
+double wrap_arc(double s);
+
 /// Signed area (> 0 for counterclockwise vertex order).
 double signed_area(const Polygon2& polygon);
 /// Perimeter of the closed polygon.
