@@ -212,31 +212,7 @@ void add_detect(CLI::App& app) {
         pic(2 * W + p.x(), p.y()) = Rgb8{255, 30, 30};
       }
       io::write_color_png(dir / "steps.png", pic);
-      json j{{"status", detect::to_string(h.status)},
-             {"message", h.message},
-             {"graph",
-              {{"vertices", h.graph_vertices},
-               {"edges", h.graph_edges},
-               {"prefiltered_edges", h.prefiltered_edges}}},
-             {"cycles", h.cycles},
-             {"search_complete", h.search_complete},
-             {"convex_ratio", h.convex_ratio},
-             {"length_m", h.length_m},
-             {"timings_ms",
-              {{"edges", h.edges_ms},
-               {"thinning", h.thinning_ms},
-               {"graph", h.graph_ms},
-               {"cycles", h.cycles_ms},
-               {"select", h.select_ms},
-               {"total", h.total_ms}}}};
-      json cyc = json::array(), bnd = json::array(), pts = json::array();
-      for (const auto& p : h.cycle_px) cyc.push_back({p.x(), p.y()});
-      for (const auto& p : h.boundary) bnd.push_back({p.x(), p.y(), p.z()});
-      for (const auto& p : h.abcm_points) pts.push_back({p.x(), p.y(), p.z()});
-      j["cycle_px"] = cyc;
-      j["boundary"] = bnd;
-      j["abcm_points"] = pts;
-      std::ofstream(dir / "detection.json") << j.dump(1) << "\n";
+      std::ofstream(dir / "detection.json") << detect::to_json(h) << "\n";
       std::cout << "status " << detect::to_string(h.status)
                 << (h.message.empty() ? "" : " (" + h.message + ")") << "; " << h.cycles
                 << " cycles" << (h.search_complete ? "" : " (limit reached)") << "; time "

@@ -162,11 +162,18 @@ def test_sim_record_writes_a_sequence_that_info_reads(tmp_path):
     assert p.returncode != 0 and "teapot" in p.stderr
 
 
-def test_detect_spread_on_a_recorded_frame(tmp_path):
+@pytest.fixture(scope="module")
+def spread_sequence(tmp_path_factory):
+    """The demo's spread pants, recorded once for the detect tests (2 frames)."""
     root = pathlib.Path(__file__).resolve().parents[2]
-    seq = tmp_path / "seq"
+    seq = tmp_path_factory.mktemp("spread") / "seq"
     run("sim", "record", root / "data/scenes/spread_pants.json", "--script",
         root / "data/scenes/still.json", "--out", seq)
+    return seq
+
+
+def test_detect_spread_on_a_recorded_frame(tmp_path, spread_sequence):
+    seq = spread_sequence
     out = tmp_path / "det"
     p = run("detect", "spread", seq, "--table", "z", "--out", out)
     assert "category pants" in p.stdout
@@ -181,11 +188,8 @@ def test_detect_spread_on_a_recorded_frame(tmp_path):
     assert bad.returncode != 0 and "non-zero" in bad.stderr
 
 
-def test_detect_held_writes_steps_and_says_what_it_found(tmp_path):
-    root = pathlib.Path(__file__).resolve().parents[2]
-    seq = tmp_path / "seq"
-    run("sim", "record", root / "data/scenes/spread_pants.json", "--script",
-        root / "data/scenes/still.json", "--out", seq)
+def test_detect_held_writes_steps_and_says_what_it_found(tmp_path, spread_sequence):
+    seq = spread_sequence
     out = tmp_path / "held"
     p = run("detect", "held", seq, "--frame", "1", "--average", "2", "--normal-range", "4",
             "--threshold", "0.8", "--out", out)

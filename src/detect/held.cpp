@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "hemline/core/error.hpp"
 #include "hemline/core/polyline.hpp"
@@ -201,6 +202,35 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
                                                o.abcm_spacing_m, 4, "detect_held");
   }
   return finish(HeldStatus::Ok, {});
+}
+
+std::string to_json(const HeldDetection& h) {
+  using nlohmann::json;
+  json j{{"status", to_string(h.status)},
+         {"message", h.message},
+         {"graph",
+          {{"vertices", h.graph_vertices},
+           {"edges", h.graph_edges},
+           {"prefiltered_edges", h.prefiltered_edges}}},
+         {"cycles", h.cycles},
+         {"search_complete", h.search_complete},
+         {"convex_ratio", h.convex_ratio},
+         {"length_m", h.length_m},
+         {"timings_ms",
+          {{"edges", h.edges_ms},
+           {"thinning", h.thinning_ms},
+           {"graph", h.graph_ms},
+           {"cycles", h.cycles_ms},
+           {"select", h.select_ms},
+           {"total", h.total_ms}}}};
+  json cyc = json::array(), bnd = json::array(), pts = json::array();
+  for (const auto& p : h.cycle_px) cyc.push_back({p.x(), p.y()});
+  for (const auto& p : h.boundary) bnd.push_back({p.x(), p.y(), p.z()});
+  for (const auto& p : h.abcm_points) pts.push_back({p.x(), p.y(), p.z()});
+  j["cycle_px"] = cyc;
+  j["boundary"] = bnd;
+  j["abcm_points"] = pts;
+  return j.dump(1);
 }
 
 }  // namespace hemline::detect

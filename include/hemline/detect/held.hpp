@@ -68,4 +68,8 @@ double convexity_ratio(const std::vector<Eigen::Vector2i>& chain, const DepthIma
 HeldDetection detect_held(const DepthImage& depth, const Camera& camera,
                           const HeldOptions& options = {});
 
+/// The detection as JSON (status, graph and cycle counts, the selected cycle in pixels, the 3-D
+/// boundary and ABCM points, timings).
+std::string to_json(const HeldDetection& d);
+
 }  // namespace hemline::detect
