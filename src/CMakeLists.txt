@@ -20,6 +20,10 @@ hemline_add_module(vision
           vision/depth_edges.cpp
   PUBLIC_DEPS hemline::core
   PRIVATE_DEPS opencv::core opencv::imgproc OpenMP::OpenMP_CXX)
+# The depth-edge loops vectorize only when the compiler may evaluate square roots and divisions
+# of both sides of a select (no errno, no floating-point traps); IEEE results are unchanged.
+set_source_files_properties(vision/depth_edges.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-fno-trapping-math")
 
 hemline_add_module(filter
   SOURCES filter/primitive.cpp filter/config.cpp filter/filter.cpp filter/robot.cpp filter/tabletop.cpp

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <vector>
 
 #include "hemline/core/error.hpp"
@@ -29,6 +31,74 @@ float median9(float* p) {
   return p[4];
 }
 
+// Row kernels on raw, non-aliasing pointers, written so that the compiler vectorizes them:
+// no branches (selects on float masks, divisions on both sides evaluated), no loads through
+// shared state. The arithmetic and its order are those of the straightforward per-pixel
+// version on Eigen 3-vectors (x + (y + z) in dot products and norms), so the result is
+// bit-identical to it (tests compare with one).
+
+// fin[u] = 1 where d[u] is finite.
+void finite_row(const float* __restrict d, int W, std::uint8_t* __restrict fin) {
+  constexpr float kMax = std::numeric_limits<float>::max();
+  for (int u = 0; u < W; ++u) fin[u] = std::abs(d[u]) <= kMax ? 1 : 0;
+}
+
+// z[u] = the median network of the 3 × 3 window for 1 ≤ u < W − 1 (rows p0, p1, p2).
+void median9_row(const float* __restrict p0, const float* __restrict p1, const float* __restrict p2,
+                 int W, float* __restrict z) {
+  for (int u = 1; u + 1 < W; ++u) {
+    float w[9] = {p0[u - 1], p0[u],     p0[u + 1], p1[u - 1], p1[u],
+                  p1[u + 1], p2[u - 1], p2[u],     p2[u + 1]};
+    z[u] = median9(w);
+  }
+}
+
+// Camera-frame unit normals of the row for r ≤ u < W − r, from the points ± r away (row zc,
+// rows zt / zb r above / below; x ray factors xs, y ray factors of the three rows); the four
+// planes 0 where a depth is missing.
+void normals_row(const float* __restrict zc, const float* __restrict zt, const float* __restrict zb,
+                 const float* __restrict xs, float yc, float yt, float yb, int r, int W,
+                 float* __restrict ox, float* __restrict oy, float* __restrict oz,
+                 float* __restrict ok) {
+  for (int u = r; u < W - r; ++u) {
+    const float zl = zc[u - r], zr = zc[u + r], zu = zt[u], zd = zb[u], xu = xs[u];
+    const float ax = xs[u + r] * zr - xs[u - r] * zl, ay = yc * zr - yc * zl, az = zr - zl;
+    const float bx = xu * zd - xu * zu, by = yb * zd - yt * zu, bz = zd - zu;
+    const float cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+    const float len = std::sqrt(cx * cx + (cy * cy + cz * cz));
+    const float c = zc[u];
+    // NaN depths make len NaN, and NaN > 0 is false.
+    const float good = len > 0.0F && c == c ? 1.0F : 0.0F;
+    const float div = good > 0.0F ? len : 1.0F;
+    const float qx = cx / div, qy = cy / div, qz = cz / div;
+    ox[u] = good > 0.0F ? qx : 0.0F;
+    oy[u] = good > 0.0F ? qy : 0.0F;
+    oz[u] = good > 0.0F ? qz : 0.0F;
+    ok[u] = good;
+  }
+}
+
+// e[u] for a ≤ u < W − a: the mean cosine between the normal at u and the valid ones of the 8
+// neighbours (offsets off[k] from u, all inside the image) is below thr. Invalid normals are
+// zero: they add nothing to the sum and nothing to the count. (Pixels without a normal are
+// decided afterwards.)
+void cosine_row(const float* __restrict nx, const float* __restrict ny, const float* __restrict nz,
+                const float* __restrict ok, const std::ptrdiff_t* __restrict off, int a, int W,
+                float thr, std::uint8_t* __restrict e) {
+  const std::ptrdiff_t o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5],
+                       o6 = off[6], o7 = off[7];
+  for (int u = a; u < W - a; ++u) {
+    float sum = 0, cnt = 0;
+    for (const std::ptrdiff_t o : {o0, o1, o2, o3, o4, o5, o6, o7}) {
+      const std::ptrdiff_t j = u + o;
+      sum += nx[u] * nx[j] + (ny[u] * ny[j] + nz[u] * nz[j]);
+      cnt += ok[j];
+    }
+    const float mean = sum / (cnt > 0.0F ? cnt : 1.0F);
+    e[u] = cnt > 0.0F && mean < thr ? 1 : 0;
+  }
+}
+
 }  // namespace
 
 void DepthEdgeOptions::validate(const std::string& who) const {
@@ -47,94 +117,130 @@ BinaryImage depth_normal_edges(const DepthImage& depth, const Camera& camera,
   require(W == K.width && H == K.height, "depth_normal_edges: depth is ", W, " x ", H,
           ", the camera ", K.width, " x ", K.height);
   const int nt = o.threads > 0 ? o.threads : std::max(1, omp_get_max_threads());
-  // One parallel region for the three passes (a fork/join each costs more than a pass of a
-  // small image on this kind of machine); the implicit barrier after each `omp for` orders them.
-  DepthImage z(W, H, std::nanf(""));
-  const int m = o.median / 2;
-  const int r = o.normal_range;
-  Image<Eigen::Vector3f> n(W, H, Eigen::Vector3f::Zero());  // zero = no normal
-  BinaryImage out(W, H, 0);
-  const int a = o.angle_range;
+  // Three passes over rows (median, normals, mean cosine) with vectorized row kernels on
+  // planes of floats (normals as x, y, z planes plus a validity plane); the rare cases (missing
+  // depth in a median window, pixels without a normal, the image border) in scalar loops.
+  const std::size_t N = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+  const float nan = std::nanf("");
+  // Planes left uninitialised here: every pixel is written by the passes (in parallel).
+  const std::unique_ptr<float[]> zp(new float[N]), nxp(new float[N]), nyp(new float[N]),
+      nzp(new float[N]), okp(new float[N]);
+  const std::unique_ptr<std::uint8_t[]> finp(new std::uint8_t[N]);
+  float *z = zp.get(), *nx = nxp.get(), *ny = nyp.get(), *nz = nzp.get(), *ok = okp.get();
+  std::uint8_t* fin = finp.get();
+  const int m = o.median / 2, r = o.normal_range, a = o.angle_range;
   const float thr = static_cast<float>(o.threshold);
-  const int du8[8] = {-1, 0, 1, -1, 1, -1, 0, 1}, dv8[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
+  const float* D = depth.data();
+  BinaryImage out(W, H, 0);
+  std::uint8_t* E = out.data();
   // Ray factors: the camera-frame point at (u, v) is (xs[u] z, ys[v] z, z).
   std::vector<float> xs(static_cast<std::size_t>(W)), ys(static_cast<std::size_t>(H));
   for (int u = 0; u < W; ++u)
     xs[static_cast<std::size_t>(u)] = static_cast<float>((u - K.cx) / K.fx);
   for (int v = 0; v < H; ++v)
     ys[static_cast<std::size_t>(v)] = static_cast<float>((v - K.cy) / K.fy);
-  auto point = [&](int u, int v) {
-    const float d = z(u, v);
-    return Eigen::Vector3f(xs[static_cast<std::size_t>(u)] * d, ys[static_cast<std::size_t>(v)] * d,
-                           d);
+  auto at = [W](int u, int v) {
+    return static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
   };
+  // The median of the valid values in the window (NaN if none), by sorting.
+  auto median_sorted = [&](int u, int v) {
+    std::array<float, 49> win{};
+    int cnt = 0;
+    for (int dv = -m; dv <= m; ++dv)
+      for (int du = -m; du <= m; ++du) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+        const float d = D[at(uu, vv)];
+        if (std::isfinite(d)) win[static_cast<std::size_t>(cnt++)] = d;
+      }
+    std::nth_element(win.begin(), win.begin() + cnt / 2, win.begin() + cnt);
+    return win[static_cast<std::size_t>(cnt / 2)];
+  };
+  const std::ptrdiff_t aW = static_cast<std::ptrdiff_t>(a) * W;
+  const std::ptrdiff_t off[8] = {-a - aW, -aW, a - aW, -a, a, -a + aW, aW, a + aW};
+  const int du8[8] = {-1, 0, 1, -1, 1, -1, 0, 1}, dv8[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
+  // One parallel region (a fork/join each costs more than a pass of a small image on this kind
+  // of machine); the implicit barrier after each `omp for` orders the passes.
 #pragma omp parallel num_threads(nt)
   {
-    // Median (of the valid values in the window; NaN if none).
+#pragma omp for schedule(static)
+    for (int v = 0; v < H; ++v) finite_row(D + at(0, v), W, fin + at(0, v));
+      // Median. 3 × 3: the exchange network on every interior pixel, then the windows with a
+      // missing value (and the border) again by sorting the valid ones.
 #pragma omp for schedule(static)
     for (int v = 0; v < H; ++v) {
-      std::array<float, 49> win{};
-      for (int u = 0; u < W; ++u) {
-        if (!std::isfinite(depth(u, v))) continue;
-        if (m == 1 && u > 0 && v > 0 && u + 1 < W && v + 1 < H) {
-          float w[9];
-          bool all = true;
-          for (int k = 0; k < 9; ++k) {
-            w[k] = depth(u - 1 + k % 3, v - 1 + k / 3);
-            all = all && std::isfinite(w[k]);
-          }
-          if (all) {
-            z(u, v) = median9(w);
+      float* zr = z + at(0, v);
+      const std::uint8_t* f1 = fin + at(0, v);
+      if (m == 1 && v > 0 && v + 1 < H) {
+        median9_row(D + at(0, v - 1), D + at(0, v), D + at(0, v + 1), W, zr);
+        const std::uint8_t* f0 = f1 - W;
+        const std::uint8_t* f2 = f1 + W;
+        for (int u = 0; u < W; ++u) {
+          if (!f1[u]) {
+            zr[u] = nan;
             continue;
           }
+          const bool all =
+              u > 0 && u + 1 < W &&
+              f0[u - 1] & f0[u] & f0[u + 1] & f1[u - 1] & f1[u + 1] & f2[u - 1] & f2[u] & f2[u + 1];
+          if (!all) zr[u] = median_sorted(u, v);
         }
-        int cnt = 0;
-        for (int dv = -m; dv <= m; ++dv)
-          for (int du = -m; du <= m; ++du) {
-            const int uu = u + du, vv = v + dv;
-            if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
-            const float d = depth(uu, vv);
-            if (std::isfinite(d)) win[static_cast<std::size_t>(cnt++)] = d;
-          }
-        std::nth_element(win.begin(), win.begin() + cnt / 2, win.begin() + cnt);
-        z(u, v) = win[static_cast<std::size_t>(cnt / 2)];
+      } else {
+        for (int u = 0; u < W; ++u) zr[u] = f1[u] ? median_sorted(u, v) : nan;
       }
     }
-    // Camera-frame normals from the points ± r away.
 #pragma omp for schedule(static)
-    for (int v = r; v < H - r; ++v)
-      for (int u = r; u < W - r; ++u) {
-        if (!std::isfinite(z(u, v)) || !std::isfinite(z(u - r, v)) || !std::isfinite(z(u + r, v)) ||
-            !std::isfinite(z(u, v - r)) || !std::isfinite(z(u, v + r)))
-          continue;
-        const Eigen::Vector3f c =
-            (point(u + r, v) - point(u - r, v)).cross(point(u, v + r) - point(u, v - r));
-        const float len = c.norm();
-        if (len > 0) n(u, v) = c / len;
-      }
-      // Mean cosine with the 8 normals a px away.
-#pragma omp for schedule(static)
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
-        if (!std::isfinite(z(u, v))) continue;
-        const Eigen::Vector3f& p = n(u, v);
-        if (p.isZero()) {
-          // A neighbour without depth: the silhouette (within r of the image border: unknown).
-          out(u, v) = u >= r && v >= r && u < W - r && v < H - r ? 1 : 0;
+    for (int v = 0; v < H; ++v) {
+      const std::size_t row = at(0, v);
+      const bool inner = v >= r && v < H - r;
+      for (float* p : {nx, ny, nz, ok}) {  // no normal within r of the border
+        if (!inner) {
+          std::fill(p + row, p + row + W, 0.0F);
           continue;
         }
-        float sum = 0;
-        int cnt = 0;
+        std::fill(p + row, p + row + std::min(r, W), 0.0F);
+        std::fill(p + row + std::max(0, W - r), p + row + W, 0.0F);
+      }
+      if (inner)
+        normals_row(z + row, z + at(0, v - r), z + at(0, v + r), xs.data(),
+                    ys[static_cast<std::size_t>(v)], ys[static_cast<std::size_t>(v - r)],
+                    ys[static_cast<std::size_t>(v + r)], r, W, nx + row, ny + row, nz + row,
+                    ok + row);
+    }
+    // The edge decision of a pixel whose neighbours' sum and count are given.
+    auto edge_at = [&](int u, int v, float sum, float cnt) -> std::uint8_t {
+      const std::size_t i = at(u, v);
+      if (!(z[i] == z[i])) return 0;
+      // No normal but depth: a neighbour without depth, the silhouette (within r of the image
+      // border: unknown).
+      if (ok[i] == 0.0F) return u >= r && v >= r && u < W - r && v < H - r ? 1 : 0;
+      return cnt > 0 && sum / cnt < thr ? 1 : 0;
+    };
+#pragma omp for schedule(static)
+    for (int v = 0; v < H; ++v) {
+      const std::size_t row = at(0, v);
+      const bool inner = v >= a && v < H - a;
+      if (inner) {
+        cosine_row(nx + row, ny + row, nz + row, ok + row, off, a, W, thr, E + row);
+        for (int u = a; u < W - a; ++u)
+          if (ok[row + static_cast<std::size_t>(u)] == 0.0F) E[row + u] = edge_at(u, v, 0, 0);
+      }
+      // The border: only the neighbours inside the image.
+      for (int u = 0; u < W; ++u) {
+        if (inner && u >= a && u < W - a) continue;
+        float sum = 0, cnt = 0;
+        const std::size_t i = row + static_cast<std::size_t>(u);
         for (int k = 0; k < 8; ++k) {
           const int uu = u + a * du8[k], vv = v + a * dv8[k];
           if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
-          const Eigen::Vector3f& q = n(uu, vv);
-          if (q.isZero()) continue;
-          sum += p.dot(q);
-          ++cnt;
+          const std::size_t j = at(uu, vv);
+          if (ok[j] == 0.0F) continue;
+          sum += nx[i] * nx[j] + (ny[i] * ny[j] + nz[i] * nz[j]);
+          cnt += 1;
         }
-        out(u, v) = cnt > 0 && sum / cnt < thr ? 1 : 0;
+        E[i] = edge_at(u, v, sum, cnt);
       }
+    }
   }
   return out;
 }

@@ -110,6 +110,102 @@ TEST(DepthNormalEdges, MedianNetworkEqualsSorting) {
   EXPECT_EQ(a.pixels(), b.pixels());
 }
 
+namespace {
+
+// The detector written out pixel by pixel with Eigen 3-vectors, as plainly as the thesis states
+// it: the oracle of the vectorized implementation (which must equal it bit for bit).
+BinaryImage reference_edges(const DepthImage& depth, const Camera& camera,
+                            const DepthEdgeOptions& o) {
+  const Intrinsics& K = camera.intrinsics();
+  const int W = depth.width(), H = depth.height(), m = o.median / 2, r = o.normal_range,
+            a = o.angle_range;
+  DepthImage z(W, H, std::nanf(""));
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      if (!std::isfinite(depth(u, v))) continue;
+      std::vector<float> w;
+      for (int dv = -m; dv <= m; ++dv)
+        for (int du = -m; du <= m; ++du)
+          if (depth.contains(u + du, v + dv) && std::isfinite(depth(u + du, v + dv)))
+            w.push_back(depth(u + du, v + dv));
+      std::nth_element(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(w.size() / 2), w.end());
+      z(u, v) = w[w.size() / 2];
+    }
+  auto point = [&](int u, int v) {
+    const float x = static_cast<float>((u - K.cx) / K.fx),
+                y = static_cast<float>((v - K.cy) / K.fy);
+    return Eigen::Vector3f(x * z(u, v), y * z(u, v), z(u, v));
+  };
+  Image<Eigen::Vector3f> n(W, H, Eigen::Vector3f::Zero());
+  for (int v = r; v < H - r; ++v)
+    for (int u = r; u < W - r; ++u) {
+      if (!std::isfinite(z(u, v)) || !std::isfinite(z(u - r, v)) || !std::isfinite(z(u + r, v)) ||
+          !std::isfinite(z(u, v - r)) || !std::isfinite(z(u, v + r)))
+        continue;
+      const Eigen::Vector3f c =
+          (point(u + r, v) - point(u - r, v)).cross(point(u, v + r) - point(u, v - r));
+      if (c.norm() > 0) n(u, v) = c / c.norm();
+    }
+  BinaryImage out(W, H, 0);
+  const int du8[8] = {-1, 0, 1, -1, 1, -1, 0, 1}, dv8[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      if (!std::isfinite(z(u, v))) continue;
+      if (n(u, v).isZero()) {
+        out(u, v) = u >= r && v >= r && u < W - r && v < H - r;
+        continue;
+      }
+      float sum = 0;
+      int cnt = 0;
+      for (int k = 0; k < 8; ++k) {
+        const int uu = u + a * du8[k], vv = v + a * dv8[k];
+        if (!n.contains(uu, vv) || n(uu, vv).isZero()) continue;
+        sum += n(u, v).dot(n(uu, vv));
+        ++cnt;
+      }
+      out(u, v) = cnt > 0 && sum / cnt < static_cast<float>(o.threshold);
+    }
+  return out;
+}
+
+}  // namespace
+
+TEST(DepthNormalEdges, EqualsThePixelByPixelReference) {
+  // Rough terrain with steps, NaN holes and NaN runs along the border, on an odd-sized image;
+  // every option combination the detector's loops special-case, one and two threads.
+  const Camera c(Intrinsics::from_fov(97, 73, 57, 43), Pose());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> U(0.9F, 1.1F);
+  std::uniform_int_distribution<int> Pu(0, 96), Pv(0, 72);
+  DepthImage d(97, 73, 1.0F);
+  for (int v = 0; v < 73; ++v)
+    for (int u = 0; u < 97; ++u)
+      d(u, v) = (u > 40 ? 1.2F : 1.0F) + 0.02F * std::sin(0.3F * u) * std::cos(0.2F * v) +
+                (U(rng) - 1.0F) * 0.01F;
+  for (int k = 0; k < 150; ++k) d(Pu(rng), Pv(rng)) = std::nanf("");
+  for (int v = 0; v < 73; ++v) d(0, v) = std::nanf("");
+  for (int u = 10; u < 30; ++u) d(u, 72) = std::nanf("");
+  int edges = 0;
+  for (int median : {1, 3, 5})
+    for (int nr : {1, 2, 3})
+      for (int ar : {1, 3})
+        for (int threads : {1, 2}) {
+          DepthEdgeOptions o;
+          o.median = median;
+          o.normal_range = nr;
+          o.angle_range = ar;
+          o.threshold = 0.95;
+          o.threads = threads;
+          const BinaryImage want = reference_edges(d, c, o);
+          const BinaryImage got = depth_normal_edges(d, c, o);
+          ASSERT_EQ(got.pixels(), want.pixels())
+              << "median " << median << ", normal range " << nr << ", angle range " << ar << ", "
+              << threads << " threads";
+          for (auto e : got.pixels()) edges += e;
+        }
+  EXPECT_GT(edges, 36 * 200);  // a real edge image, not an empty one
+}
+
 TEST(DepthNormalEdges, BadInput) {
   DepthEdgeOptions o;
   o.median = 2;
