@@ -3,15 +3,14 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <vector>
 
 namespace hemline::vision {
 namespace {
 
-// Zhang–Suen's test for one pixel of a framed image (a one-pixel frame of zeros).
-bool deletable(const std::uint8_t* a, std::size_t i, int pw, int pass) {
-  const int p2 = a[i - pw], p3 = a[i - pw + 1], p4 = a[i + 1], p5 = a[i + pw + 1], p6 = a[i + pw],
-            p7 = a[i + pw - 1], p8 = a[i - 1], p9 = a[i - pw - 1];
+// Zhang–Suen's test on a neighbourhood given as its 8 values p2 … p9 (clockwise from north).
+bool deletable_rule(int p2, int p3, int p4, int p5, int p6, int p7, int p8, int p9, int pass) {
   const int B = p2 + p3 + p4 + p5 + p6 + p7 + p8 + p9;
   if (B < 2 || B > 6) return false;
   const int A = (!p2 && p3) + (!p3 && p4) + (!p4 && p5) + (!p5 && p6) + (!p6 && p7) + (!p7 && p8) +
@@ -19,6 +18,25 @@ bool deletable(const std::uint8_t* a, std::size_t i, int pw, int pass) {
   if (A != 1) return false;
   return pass == 0 ? (p2 * p4 * p6 == 0 && p4 * p6 * p8 == 0)
                    : (p2 * p4 * p8 == 0 && p2 * p6 * p8 == 0);
+}
+
+// The rule tabulated for both sub-iterations over the 256 neighbourhoods (bit k = p(k + 2)).
+struct DeletableTable {
+  std::array<std::array<std::uint8_t, 256>, 2> t{};
+  DeletableTable() {
+    for (int pass = 0; pass < 2; ++pass)
+      for (int c = 0; c < 256; ++c)
+        t[pass][c] = deletable_rule(c & 1, c >> 1 & 1, c >> 2 & 1, c >> 3 & 1, c >> 4 & 1,
+                                    c >> 5 & 1, c >> 6 & 1, c >> 7 & 1, pass);
+  }
+};
+
+// Zhang–Suen's test for one pixel of a framed image (a one-pixel frame of zeros).
+bool deletable(const std::uint8_t* a, std::size_t i, int pw, int pass) {
+  static const DeletableTable table;
+  const int code = a[i - pw] | a[i - pw + 1] << 1 | a[i + 1] << 2 | a[i + pw + 1] << 3 |
+                   a[i + pw] << 4 | a[i + pw - 1] << 5 | a[i - 1] << 6 | a[i - pw - 1] << 7;
+  return table.t[pass][code] != 0;
 }
 
 }  // namespace
