@@ -71,18 +71,20 @@ void bind_detect(py::module_& m) {
   m.def(
       "depth_normal_edges",
       [](py::array_t<float, py::array::c_style | py::array::forcecast> depth, const Camera& cam,
-         int median, int normal_range, int angle_range, double threshold) {
+         int median, int normal_range, int angle_range, double threshold, double jump_factor) {
         vision::DepthEdgeOptions o;
         o.median = median;
         o.normal_range = normal_range;
         o.angle_range = angle_range;
         o.threshold = threshold;
+        o.jump_factor = jump_factor;
         return array_of(
             vision::depth_normal_edges(image_from(depth, "depth_normal_edges"), cam, o));
       },
       py::arg("depth"), py::arg("camera"), py::arg("median") = 3, py::arg("normal_range") = 2,
-      py::arg("angle_range") = 3, py::arg("threshold") = 0.89,
-      "Surface-normal edges (0/1, H x W) of a metric depth image (NaN = no depth)");
+      py::arg("angle_range") = 3, py::arg("threshold") = 0.89, py::arg("jump_factor") = 0.0,
+      "Surface-normal edges (0/1, H x W) of a metric depth image (NaN = no depth); jump_factor "
+      "> 0: depth jumps over jump_factor * z split surfaces (one-pixel occluding boundaries)");
   m.def(
       "simple_cycles",
       [](int n, const std::vector<std::pair<int, int>>& edges, std::size_t max_cycles) {
@@ -215,13 +217,15 @@ void bind_detect(py::module_& m) {
          double expected_length, std::optional<std::array<int, 4>> roi, double max_depth,
          int normal_range, double threshold,
          std::optional<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>
-             exclude) {
+             exclude,
+         double jump_factor) {
         detect::HeldOptions o;
         o.expected_length_m = expected_length;
         if (roi) o.roi = detect::PixelBox{(*roi)[0], (*roi)[1], (*roi)[2], (*roi)[3]};
         o.max_depth_m = max_depth;
         o.edges.normal_range = normal_range;
         o.edges.threshold = threshold;
+        o.edges.jump_factor = jump_factor;
         std::optional<BinaryImage> ex;
         if (exclude) ex = image_from(*exclude, "detect_held: exclude");
         const detect::HeldDetection d =
@@ -230,7 +234,7 @@ void bind_detect(py::module_& m) {
       },
       py::arg("depth"), py::arg("camera"), py::arg("expected_length") = 0.0,
       py::arg("roi") = py::none(), py::arg("max_depth") = 0.0, py::arg("normal_range") = 2,
-      py::arg("threshold") = 0.89, py::arg("exclude") = py::none(),
+      py::arg("threshold") = 0.89, py::arg("exclude") = py::none(), py::arg("jump_factor") = 0.0,
       "The opening of a held-up garment (thesis 4.3.2) in a metric depth image: roi = (u0, v0, "
       "u1, v1), max_depth (m, 0 = none), exclude = H x W mask of pixels to ignore. Returns the "
       "detection as a dict (status, counts, cycle, boundary, abcm_points, timings).");

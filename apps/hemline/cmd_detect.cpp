@@ -167,6 +167,7 @@ void add_detect(CLI::App& app) {
       int average = 1;
       int normal_range = 2;
       double threshold = 0.89;
+      double jump_factor = 0;
     };
     auto o = std::make_shared<Opts>();
     cmd->add_option("SEQUENCE", o->input, "Recorded sequence directory (hemline-sequence)")
@@ -178,6 +179,8 @@ void add_detect(CLI::App& app) {
                     "Average the depth of this many frames ending at --frame (motion-aware)");
     cmd->add_option("--normal-range", o->normal_range, "Normal from points this many px away");
     cmd->add_option("--threshold", o->threshold, "Edge where the mean normal cosine is below");
+    cmd->add_option("--jump-factor", o->jump_factor,
+                    "Depth jumps > this times the depth split surfaces (0 = the plain detector)");
     cmd->add_option("--out", o->out, "Output directory (JSON + pictures)");
     cmd->callback([o] {
       const io::SequenceReader seq(o->input);
@@ -194,6 +197,7 @@ void add_detect(CLI::App& app) {
       opts.expected_length_m = o->length;
       opts.edges.normal_range = o->normal_range;
       opts.edges.threshold = o->threshold;
+      opts.edges.jump_factor = o->jump_factor;
       if (!o->roi.empty()) opts.roi = detect::PixelBox{o->roi[0], o->roi[1], o->roi[2], o->roi[3]};
       const detect::HeldDetection h = detect::detect_held(avg.mean(), f.camera, opts);
       const fs::path dir = o->out;

@@ -67,6 +67,12 @@ def test_depth_normal_edges_on_a_step():
     d[200:300, 250:400] = 0.9
     e = hemline.depth_normal_edges(d, cam)
     assert e[200:300, 245:255].sum() > 50 and e[100:150, 100:150].sum() == 0
+    # With jumps the step's boundary is one pixel wide, on the near side only.
+    j = hemline.depth_normal_edges(d, cam, jump_factor=0.02)
+    assert j[250, 240:260].tolist() == [0] * 10 + [1] + [0] * 9
+    assert e[250, 240:260].sum() > 4
+    with pytest.raises(ValueError, match="jump factor"):
+        hemline.depth_normal_edges(d, cam, jump_factor=-1)
 
 
 def _ridge_depth(w=320, h=240):

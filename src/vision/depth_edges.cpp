@@ -99,6 +99,68 @@ void cosine_row(const float* __restrict nx, const float* __restrict ny, const fl
   }
 }
 
+// The same two kernels when depth jumps split the surfaces (jump factor f > 0): a neighbour
+// whose depth differs from the pixel's by more than f · z is on another surface. The normal
+// then uses the one-sided difference on the pixel's side (none if both sides jump), the mean
+// cosine only the neighbours on the pixel's surface, and a pixel with a farther surface (or no
+// depth) among its 8 direct neighbours is an edge: the occluding boundary, one pixel wide.
+void normals_row_jumps(const float* __restrict zc, const float* __restrict zt,
+                       const float* __restrict zb, const float* __restrict xs, float yc, float yt,
+                       float yb, int r, int W, float f, float* __restrict ox, float* __restrict oy,
+                       float* __restrict oz, float* __restrict ok) {
+  for (int u = r; u < W - r; ++u) {
+    const float c = zc[u], zl = zc[u - r], zr = zc[u + r], zu = zt[u], zd = zb[u], xu = xs[u];
+    const float lim = f * c;
+    const bool lok = std::abs(c - zl) <= lim, rok = std::abs(c - zr) <= lim,
+               tok = std::abs(c - zu) <= lim, bok = std::abs(c - zd) <= lim;
+    const float xA = rok ? xs[u + r] : xu, zA = rok ? zr : c;  // right end (or the pixel)
+    const float xB = lok ? xs[u - r] : xu, zB = lok ? zl : c;  // left end
+    const float ax = xA * zA - xB * zB, ay = yc * zA - yc * zB, az = zA - zB;
+    const float yD = bok ? yb : yc, zD = bok ? zd : c;  // lower end
+    const float yU = tok ? yt : yc, zU = tok ? zu : c;  // upper end
+    const float bx = xu * zD - xu * zU, by = yD * zD - yU * zU, bz = zD - zU;
+    const float cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+    const float len = std::sqrt(cx * cx + (cy * cy + cz * cz));
+    const float good = (lok || rok) && (tok || bok) && len > 0.0F ? 1.0F : 0.0F;
+    const float div = good > 0.0F ? len : 1.0F;
+    const float qx = cx / div, qy = cy / div, qz = cz / div;
+    ox[u] = good > 0.0F ? qx : 0.0F;
+    oy[u] = good > 0.0F ? qy : 0.0F;
+    oz[u] = good > 0.0F ? qz : 0.0F;
+    ok[u] = good;
+  }
+}
+
+// off: the 8 neighbours a px away, off1: the 8 direct neighbours (all inside the image for
+// a ≤ u < W − a on the rows the caller passes).
+void cosine_row_jumps(const float* __restrict nx, const float* __restrict ny,
+                      const float* __restrict nz, const float* __restrict ok,
+                      const float* __restrict z, const std::ptrdiff_t* __restrict off,
+                      const std::ptrdiff_t* __restrict off1, int a, int W, float thr, float f,
+                      std::uint8_t* __restrict e) {
+  const std::ptrdiff_t o0 = off[0], o1 = off[1], o2 = off[2], o3 = off[3], o4 = off[4], o5 = off[5],
+                       o6 = off[6], o7 = off[7];
+  const std::ptrdiff_t d0 = off1[0], d1 = off1[1], d2 = off1[2], d3 = off1[3], d4 = off1[4],
+                       d5 = off1[5], d6 = off1[6], d7 = off1[7];
+  for (int u = a; u < W - a; ++u) {
+    const float c = z[u], lim = f * c;
+    float sum = 0, cnt = 0;
+    for (const std::ptrdiff_t o : {o0, o1, o2, o3, o4, o5, o6, o7}) {
+      const std::ptrdiff_t j = u + o;
+      const float w = std::abs(c - z[j]) <= lim ? ok[j] : 0.0F;
+      sum += w * (nx[u] * nx[j] + (ny[u] * ny[j] + nz[u] * nz[j]));
+      cnt += w;
+    }
+    bool occluding = false;
+    for (const std::ptrdiff_t o : {d0, d1, d2, d3, d4, d5, d6, d7}) {
+      const float q = z[u + o];
+      occluding = occluding || !(q - c <= lim);  // farther by more than f · z, or no depth
+    }
+    const float mean = sum / (cnt > 0.0F ? cnt : 1.0F);
+    e[u] = c == c && (occluding || (cnt > 0.0F && mean < thr)) ? 1 : 0;
+  }
+}
+
 }  // namespace
 
 void DepthEdgeOptions::validate(const std::string& who) const {
@@ -107,6 +169,8 @@ void DepthEdgeOptions::validate(const std::string& who) const {
   require(normal_range >= 1 && angle_range >= 1, who, ": normal and angle ranges must be >= 1");
   require(std::isfinite(threshold) && threshold >= -1 && threshold <= 1, who, ": threshold ",
           threshold, " must be a cosine in [-1, 1]");
+  require(std::isfinite(jump_factor) && jump_factor >= 0 && jump_factor < 1, who, ": jump factor ",
+          jump_factor, " must lie in [0, 1)");
 }
 
 BinaryImage depth_normal_edges(const DepthImage& depth, const Camera& camera,
@@ -158,6 +222,8 @@ BinaryImage depth_normal_edges(const DepthImage& depth, const Camera& camera,
   };
   const std::ptrdiff_t aW = static_cast<std::ptrdiff_t>(a) * W;
   const std::ptrdiff_t off[8] = {-a - aW, -aW, a - aW, -a, a, -a + aW, aW, a + aW};
+  const std::ptrdiff_t off1[8] = {-1 - W, -W, 1 - W, -1, 1, -1 + W, W, 1 + W};
+  const float f = static_cast<float>(o.jump_factor);
   const int du8[8] = {-1, 0, 1, -1, 1, -1, 0, 1}, dv8[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
   // One parallel region (a fork/join each costs more than a pass of a small image on this kind
   // of machine); the implicit barrier after each `omp for` orders the passes.
@@ -201,19 +267,40 @@ BinaryImage depth_normal_edges(const DepthImage& depth, const Camera& camera,
         std::fill(p + row, p + row + std::min(r, W), 0.0F);
         std::fill(p + row + std::max(0, W - r), p + row + W, 0.0F);
       }
-      if (inner)
-        normals_row(z + row, z + at(0, v - r), z + at(0, v + r), xs.data(),
-                    ys[static_cast<std::size_t>(v)], ys[static_cast<std::size_t>(v - r)],
-                    ys[static_cast<std::size_t>(v + r)], r, W, nx + row, ny + row, nz + row,
+      if (!inner) continue;
+      const float *zt = z + at(0, v - r), *zb = z + at(0, v + r);
+      const float yc = ys[static_cast<std::size_t>(v)], yt = ys[static_cast<std::size_t>(v - r)],
+                  yb = ys[static_cast<std::size_t>(v + r)];
+      if (f > 0)
+        normals_row_jumps(z + row, zt, zb, xs.data(), yc, yt, yb, r, W, f, nx + row, ny + row,
+                          nz + row, ok + row);
+      else
+        normals_row(z + row, zt, zb, xs.data(), yc, yt, yb, r, W, nx + row, ny + row, nz + row,
                     ok + row);
     }
-    // The edge decision of a pixel whose neighbours' sum and count are given.
-    auto edge_at = [&](int u, int v, float sum, float cnt) -> std::uint8_t {
+    // One pixel decided on its own, with only the neighbours inside the image: the border,
+    // and the pixels without a normal.
+    auto pixel_edge = [&](int u, int v) -> std::uint8_t {
       const std::size_t i = at(u, v);
-      if (!(z[i] == z[i])) return 0;
-      // No normal but depth: a neighbour without depth, the silhouette (within r of the image
-      // border: unknown).
+      const float c = z[i], lim = f * c;
+      if (!(c == c)) return 0;
+      if (f > 0)
+        for (int k = 0; k < 8; ++k) {
+          const int uu = u + du8[k], vv = v + dv8[k];
+          if (uu >= 0 && vv >= 0 && uu < W && vv < H && !(z[at(uu, vv)] - c <= lim)) return 1;
+        }
+      // No normal but depth: a neighbour without depth (or, with jumps, on other surfaces on
+      // both sides), the silhouette; within r of the image border: unknown.
       if (ok[i] == 0.0F) return u >= r && v >= r && u < W - r && v < H - r ? 1 : 0;
+      float sum = 0, cnt = 0;
+      for (int k = 0; k < 8; ++k) {
+        const int uu = u + a * du8[k], vv = v + a * dv8[k];
+        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+        const std::size_t j = at(uu, vv);
+        if (ok[j] == 0.0F || (f > 0 && !(std::abs(c - z[j]) <= lim))) continue;
+        sum += nx[i] * nx[j] + (ny[i] * ny[j] + nz[i] * nz[j]);
+        cnt += 1;
+      }
       return cnt > 0 && sum / cnt < thr ? 1 : 0;
     };
 #pragma omp for schedule(static)
@@ -221,25 +308,16 @@ BinaryImage depth_normal_edges(const DepthImage& depth, const Camera& camera,
       const std::size_t row = at(0, v);
       const bool inner = v >= a && v < H - a;
       if (inner) {
-        cosine_row(nx + row, ny + row, nz + row, ok + row, off, a, W, thr, E + row);
+        if (f > 0)
+          cosine_row_jumps(nx + row, ny + row, nz + row, ok + row, z + row, off, off1, a, W, thr, f,
+                           E + row);
+        else
+          cosine_row(nx + row, ny + row, nz + row, ok + row, off, a, W, thr, E + row);
         for (int u = a; u < W - a; ++u)
-          if (ok[row + static_cast<std::size_t>(u)] == 0.0F) E[row + u] = edge_at(u, v, 0, 0);
+          if (ok[row + static_cast<std::size_t>(u)] == 0.0F) E[row + u] = pixel_edge(u, v);
       }
-      // The border: only the neighbours inside the image.
-      for (int u = 0; u < W; ++u) {
-        if (inner && u >= a && u < W - a) continue;
-        float sum = 0, cnt = 0;
-        const std::size_t i = row + static_cast<std::size_t>(u);
-        for (int k = 0; k < 8; ++k) {
-          const int uu = u + a * du8[k], vv = v + a * dv8[k];
-          if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
-          const std::size_t j = at(uu, vv);
-          if (ok[j] == 0.0F) continue;
-          sum += nx[i] * nx[j] + (ny[i] * ny[j] + nz[i] * nz[j]);
-          cnt += 1;
-        }
-        E[i] = edge_at(u, v, sum, cnt);
-      }
+      for (int u = 0; u < W; ++u)
+        if (!inner || u < a || u >= W - a) E[row + static_cast<std::size_t>(u)] = pixel_edge(u, v);
     }
   }
   return out;

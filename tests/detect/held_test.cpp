@@ -188,4 +188,16 @@ TEST(DetectHeld, RealMugScene) {
     for (const auto& p : r.cycle_px) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
     std::printf("  spans u %d..%d, v %d..%d\n", lo.x(), hi.x(), lo.y(), hi.y());
   }
+  // The same with depth jumps splitting the surfaces (one-pixel occluding boundaries).
+  o.edges.jump_factor = 0.02;
+  const HeldDetection j = detect_held(d, Camera(K, Pose()), o);
+  int jump_edges = 0, roi_edges = 0;
+  for (auto e : j.edges.pixels()) jump_edges += e;
+  for (auto e : r.edges.pixels()) roi_edges += e;
+  std::printf(
+      "mug scene, ROI, jump factor 0.02: %d edge px (plain %d), %zu cycles, status %s, cycle %zu "
+      "px, convex ratio %.2f, length %.3f m\n",
+      jump_edges, roi_edges, j.cycles, to_string(j.status), j.cycle_px.size(), j.convex_ratio,
+      j.length_m);
+  EXPECT_LT(jump_edges, roi_edges);  // jumps make thin boundaries, not bands
 }

@@ -136,14 +136,27 @@ BinaryImage reference_edges(const DepthImage& depth, const Camera& camera,
                 y = static_cast<float>((v - K.cy) / K.fy);
     return Eigen::Vector3f(x * z(u, v), y * z(u, v), z(u, v));
   };
+  const float f = static_cast<float>(o.jump_factor);
+  // With jumps: q is on p's surface if their depths differ by at most f · z_p.
+  auto same = [&](int u, int v, int uu, int vv) {
+    return std::abs(z(u, v) - z(uu, vv)) <= f * z(u, v);
+  };
   Image<Eigen::Vector3f> n(W, H, Eigen::Vector3f::Zero());
   for (int v = r; v < H - r; ++v)
     for (int u = r; u < W - r; ++u) {
-      if (!std::isfinite(z(u, v)) || !std::isfinite(z(u - r, v)) || !std::isfinite(z(u + r, v)) ||
-          !std::isfinite(z(u, v - r)) || !std::isfinite(z(u, v + r)))
-        continue;
-      const Eigen::Vector3f c =
-          (point(u + r, v) - point(u - r, v)).cross(point(u, v + r) - point(u, v - r));
+      Eigen::Vector3f c;
+      if (f == 0) {
+        if (!std::isfinite(z(u, v)) || !std::isfinite(z(u - r, v)) || !std::isfinite(z(u + r, v)) ||
+            !std::isfinite(z(u, v - r)) || !std::isfinite(z(u, v + r)))
+          continue;
+        c = (point(u + r, v) - point(u - r, v)).cross(point(u, v + r) - point(u, v - r));
+      } else {
+        const bool l = same(u, v, u - r, v), rr = same(u, v, u + r, v), t = same(u, v, u, v - r),
+                   b = same(u, v, u, v + r);
+        if (!(l || rr) || !(t || b)) continue;
+        c = (point(rr ? u + r : u, v) - point(l ? u - r : u, v))
+                .cross(point(u, b ? v + r : v) - point(u, t ? v - r : v));
+      }
       if (c.norm() > 0) n(u, v) = c / c.norm();
     }
   BinaryImage out(W, H, 0);
@@ -151,6 +164,15 @@ BinaryImage reference_edges(const DepthImage& depth, const Camera& camera,
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       if (!std::isfinite(z(u, v))) continue;
+      bool occluding = false;
+      for (int k = 0; k < 8 && f > 0; ++k)
+        if (z.contains(u + du8[k], v + dv8[k]) &&
+            !(z(u + du8[k], v + dv8[k]) - z(u, v) <= f * z(u, v)))
+          occluding = true;
+      if (occluding) {
+        out(u, v) = 1;
+        continue;
+      }
       if (n(u, v).isZero()) {
         out(u, v) = u >= r && v >= r && u < W - r && v < H - r;
         continue;
@@ -159,7 +181,7 @@ BinaryImage reference_edges(const DepthImage& depth, const Camera& camera,
       int cnt = 0;
       for (int k = 0; k < 8; ++k) {
         const int uu = u + a * du8[k], vv = v + a * dv8[k];
-        if (!n.contains(uu, vv) || n(uu, vv).isZero()) continue;
+        if (!n.contains(uu, vv) || n(uu, vv).isZero() || (f > 0 && !same(u, v, uu, vv))) continue;
         sum += n(u, v).dot(n(uu, vv));
         ++cnt;
       }
@@ -189,21 +211,56 @@ TEST(DepthNormalEdges, EqualsThePixelByPixelReference) {
   for (int median : {1, 3, 5})
     for (int nr : {1, 2, 3})
       for (int ar : {1, 3})
-        for (int threads : {1, 2}) {
-          DepthEdgeOptions o;
-          o.median = median;
-          o.normal_range = nr;
-          o.angle_range = ar;
-          o.threshold = 0.95;
-          o.threads = threads;
-          const BinaryImage want = reference_edges(d, c, o);
-          const BinaryImage got = depth_normal_edges(d, c, o);
-          ASSERT_EQ(got.pixels(), want.pixels())
-              << "median " << median << ", normal range " << nr << ", angle range " << ar << ", "
-              << threads << " threads";
-          for (auto e : got.pixels()) edges += e;
-        }
-  EXPECT_GT(edges, 36 * 200);  // a real edge image, not an empty one
+        for (int threads : {1, 2})
+          for (double jump : {0.0, 0.02}) {
+            DepthEdgeOptions o;
+            o.jump_factor = jump;
+            o.median = median;
+            o.normal_range = nr;
+            o.angle_range = ar;
+            o.threshold = 0.95;
+            o.threads = threads;
+            const BinaryImage want = reference_edges(d, c, o);
+            const BinaryImage got = depth_normal_edges(d, c, o);
+            ASSERT_EQ(got.pixels(), want.pixels())
+                << "median " << median << ", normal range " << nr << ", angle range " << ar << ", "
+                << threads << " threads, jump factor " << jump;
+            for (auto e : got.pixels()) edges += e;
+          }
+  EXPECT_GT(edges, 72 * 200);  // real edge images, not empty ones
+}
+
+TEST(DepthNormalEdges, JumpsGiveOnePixelOccludingBoundariesAndKeepNarrowSlotsOpen) {
+  // A board 0.9 m away with a vertical slot 8 px wide (u 76 … 83) through which a wall 1.0 m
+  // away shows: like a narrow opening seen behind its rim.
+  DepthImage d(160, 120, 0.9F);
+  for (int v = 0; v < 120; ++v)
+    for (int u = 76; u < 84; ++u) d(u, v) = 1.0F;
+  DepthEdgeOptions o;
+  o.normal_range = 3;
+  const BinaryImage plain = depth_normal_edges(d, cam(), o);
+  o.jump_factor = 0.02;
+  const BinaryImage jumps = depth_normal_edges(d, cam(), o);
+  const int v = 60;
+  int plain_row = 0, jump_row = 0;
+  for (int u = 60; u < 100; ++u) plain_row += plain(u, v), jump_row += jumps(u, v);
+  // The plain detector's bands of the two jumps merge: the whole slot is edge.
+  for (int u = 76; u < 84; ++u) EXPECT_EQ(plain(u, v), 1) << u;
+  EXPECT_GE(plain_row, 14);
+  // With jumps: exactly the board's two pixels next to the slot (the near sides), the wall
+  // inside the slot is no edge.
+  EXPECT_EQ(jump_row, 2);
+  EXPECT_EQ(jumps(75, v), 1);
+  EXPECT_EQ(jumps(84, v), 1);
+  // Missing depth next to depth is an occluding boundary too; the plane has no edges.
+  DepthImage h(160, 120, 1.0F);
+  for (int u = 100; u < 160; ++u) h(u, 50) = std::nanf("");
+  const BinaryImage e = depth_normal_edges(h, cam(), o);
+  int total = 0;
+  for (auto x : e.pixels()) total += x;
+  EXPECT_EQ(e(110, 49), 1);
+  EXPECT_EQ(e(110, 51), 1);
+  EXPECT_EQ(total, 2 * 61 + 1);  // rows 49 and 51 at u 99 … 159 (diagonals count), and (99, 50)
 }
 
 TEST(DepthNormalEdges, BadInput) {
@@ -211,6 +268,9 @@ TEST(DepthNormalEdges, BadInput) {
   o.median = 2;
   EXPECT_INVALID(depth_normal_edges(scene(), cam(), o), "median");
   EXPECT_INVALID(depth_normal_edges(DepthImage(10, 10, 1.0F), cam()), "10 x 10");
+  o.median = 3;
+  o.jump_factor = -0.1;
+  EXPECT_INVALID(depth_normal_edges(scene(), cam(), o), "jump factor");
 }
 
 TEST(DepthAverager, AveragesStillPixelsAndRestartsMovingOnes) {

@@ -3,7 +3,7 @@
 // neighbouring points, the mean dot product with the normals of the 8 neighbours, and a threshold
 // on it. Pixels with depth whose normal cannot be formed (a neighbour without depth: the
 // silhouette against nothing) are edges too; pixels within normal_range of the image border are
-// never edges.
+// never edges (except, with jumps, as occluding boundaries).
 #pragma once
 
 #include <string>
@@ -18,7 +18,15 @@ struct DepthEdgeOptions {
   int normal_range = 2;     ///< normal from the points ± this many pixels away in u and in v
   int angle_range = 3;      ///< the 8 neighbours compared are this many pixels away
   double threshold = 0.89;  ///< edge where the mean cosine is below this
-  int threads = 0;          ///< ≤ 0: all cores
+  /// 0: the plain detector (Ückermann's). > 0: depth jumps split the surfaces — a neighbour whose
+  /// depth differs from the pixel's by more than jump_factor · z lies on another surface, so
+  /// normals use the one-sided difference on the pixel's side, the mean cosine only neighbours
+  /// on the same surface, and the near side of a jump (a pixel with a farther surface or no
+  /// depth among its 8 direct neighbours) is an edge: occluding boundaries come out one pixel
+  /// wide instead of as a band 2 · (normal_range + angle_range) wide, so a narrow opening seen
+  /// behind its rim keeps its hole (PCL's depth-change factor is the same idea, 0.02).
+  double jump_factor = 0.0;
+  int threads = 0;  ///< ≤ 0: all cores
   void validate(const std::string& who) const;
 };
 
