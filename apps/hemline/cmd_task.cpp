@@ -60,6 +60,8 @@ void add_task(CLI::App& app) {
     double reach = 0.03;
     double length_tolerance = 0.5;
     int close_gaps = -1;
+    double jump_factor = -1;
+    std::string layer;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--garment", o->garments,
@@ -77,6 +79,13 @@ void add_task(CLI::App& app) {
   cmd->add_option("--normal-range", o->normal_range, "Edge normals from points this many px away");
   cmd->add_option("--angle-range", o->angle_range, "Edge normals compared this many px away");
   cmd->add_option("--threshold", o->threshold, "Edge where the mean normal cosine is below");
+  cmd->add_option("--jump-factor", o->jump_factor,
+                  "Depth jumps > this times the depth split surfaces in the edge detector (0 = "
+                  "the plain detector; default: the trial's setting)");
+  cmd->add_option("--grasp-layer", o->layer,
+                  "What a closing hand takes: 'touched' (the layer its pinch touches) or 'all' "
+                  "(every particle within --reach); default: the trial's setting")
+      ->check(CLI::IsMember({"touched", "all"}));
   cmd->add_option("--average", o->average, "Depth frames averaged for each detection");
   cmd->add_option("--length-tolerance", o->length_tolerance,
                   "Cycles within this relative tolerance of the opening's length are candidates");
@@ -110,6 +119,8 @@ void add_task(CLI::App& app) {
       st.grasp_reach_m = o->reach;
       st.held.length_tolerance = o->length_tolerance;
       if (o->close_gaps >= 0) st.held.close_gaps_px = o->close_gaps;
+      if (o->jump_factor >= 0) st.held.edges.jump_factor = o->jump_factor;
+      if (!o->layer.empty()) st.grasp_touched_layer = o->layer == "touched";
       if (!o->hold.empty()) st.hold_position = {o->hold[0], o->hold[1], o->hold[2]};
       st.camera_elevation_deg = o->cam_elevation;
       st.camera_distance_m = o->cam_distance;

@@ -400,22 +400,59 @@ StepReport Cloth::step(double dt) {
   return r;
 }
 
-int Cloth::grasp(const Eigen::Isometry3d& pinch, double reach, double max_force) {
-  require(std::isfinite(reach) && reach > 0, "Cloth::grasp: reach = ", reach, " must be > 0");
-  require(std::isfinite(max_force) && max_force > 0, "Cloth::grasp: max_force = ", max_force,
+namespace {
+void check_pinch(const char* who, const Eigen::Isometry3d& pinch, double reach, double max_force) {
+  require(std::isfinite(reach) && reach > 0, who, ": reach = ", reach, " must be > 0");
+  require(std::isfinite(max_force) && max_force > 0, who, ": max_force = ", max_force,
           " must be > 0");
-  require(pinch.matrix().allFinite(), "Cloth::grasp: the pinch pose is not finite");
+  require(pinch.matrix().allFinite(), who, ": the pinch pose is not finite");
+}
+}  // namespace
+
+int Cloth::grasp(const Eigen::Isometry3d& pinch, double reach, double max_force) {
+  check_pinch("Cloth::grasp", pinch, reach, max_force);
   const Eigen::Vector3d p = pinch.translation();
-  return attach(pinch, max_force, [&](const Vector3d& x) { return (x - p).norm() <= reach; });
+  return attach(pinch, max_force, [&](std::size_t i) { return (x_[i] - p).norm() <= reach; });
+}
+
+int Cloth::grasp_touched_layer(const Eigen::Isometry3d& pinch, double reach, double max_force) {
+  check_pinch("Cloth::grasp_touched_layer", pinch, reach, max_force);
+  const Eigen::Vector3d p = pinch.translation();
+  const std::size_t n = x_.size();
+  auto free_in_reach = [&](std::size_t i) {
+    return w_[i] != 0 && grasped_by_[i] < 0 && (x_[i] - p).norm() <= reach;
+  };
+  int nearest = -1;
+  for (std::size_t i = 0; i < n; ++i)
+    if (free_in_reach(i) &&
+        (nearest < 0 || (x_[i] - p).norm() < (x_[static_cast<std::size_t>(nearest)] - p).norm()))
+      nearest = static_cast<int>(i);
+  if (nearest < 0) return -1;
+  // Breadth-first through the edges between particles inside the ball.
+  std::vector<std::vector<int>> adj(n);
+  for (const Edge& e : edges_)
+    if (free_in_reach(static_cast<std::size_t>(e.a)) &&
+        free_in_reach(static_cast<std::size_t>(e.b))) {
+      adj[static_cast<std::size_t>(e.a)].push_back(e.b);
+      adj[static_cast<std::size_t>(e.b)].push_back(e.a);
+    }
+  std::vector<char> layer(n, 0);
+  std::vector<int> queue{nearest};
+  layer[static_cast<std::size_t>(nearest)] = 1;
+  for (std::size_t k = 0; k < queue.size(); ++k)
+    for (int j : adj[static_cast<std::size_t>(queue[k])])
+      if (!layer[static_cast<std::size_t>(j)])
+        layer[static_cast<std::size_t>(j)] = 1, queue.push_back(j);
+  return attach(pinch, max_force, [&](std::size_t i) { return layer[i] != 0; });
 }
 
 int Cloth::attach(const Eigen::Isometry3d& pinch, double max_force,
-                  const std::function<bool(const Vector3d&)>& held) {
+                  const std::function<bool(std::size_t)>& held) {
   Grasp g;
   g.pinch = pinch;
   g.max_force = max_force;
   for (std::size_t i = 0; i < x_.size(); ++i) {
-    if (w_[i] == 0 || grasped_by_[i] >= 0 || !held(x_[i])) continue;
+    if (w_[i] == 0 || grasped_by_[i] >= 0 || !held(i)) continue;
     g.particles.push_back(static_cast<int>(i));
     g.local.push_back(pinch.inverse() * x_[i]);
   }
@@ -481,8 +518,9 @@ int Cloth::grasp_between(const CapsuleShape& thumb, const CapsuleShape& finger,
   // each finger's surface.
   const double w = std::max(gap, 0.0) + mat_.thickness;
   const Shape t{thumb}, f{finger};
-  return attach(pinch, max_force, [&](const Vector3d& x) {
-    return closest_surface_point(t, x).distance <= w && closest_surface_point(f, x).distance <= w;
+  return attach(pinch, max_force, [&](std::size_t i) {
+    return closest_surface_point(t, x_[i]).distance <= w &&
+           closest_surface_point(f, x_[i]).distance <= w;
   });
 }
 

@@ -286,7 +286,10 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
     if (r.is_boolean()) {
       s.robot = r.get<bool>();
     } else {
-      check_keys(r, {"urdf", "base", "yaw_deg", "joints", "grip_force", "grasp_reach"}, w);
+      check_keys(
+          r,
+          {"urdf", "base", "yaw_deg", "joints", "grip_force", "grasp_reach", "grasp_touched_layer"},
+          w);
       if (r.contains("urdf")) s.urdf = resolve_scene_path(get_string(r, "urdf", w), base_dir);
       if (r.contains("base") || r.contains("yaw_deg")) {
         Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -305,6 +308,11 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
       }
       s.grip_force = number_or(r, "grip_force", s.grip_force, w);
       s.grasp_reach = number_or(r, "grasp_reach", s.grasp_reach, w);
+      if (r.contains("grasp_touched_layer")) {
+        require(r.at("grasp_touched_layer").is_boolean(), w,
+                ": 'grasp_touched_layer' must be true or false");
+        s.grasp_touched_layer = r.at("grasp_touched_layer").get<bool>();
+      }
     }
   }
   if (j.contains("objects")) {

@@ -218,7 +218,10 @@ void Workcell::update_grasps() {
     const Eigen::Isometry3d X = robot_->hand_pose(h);
     if (hold && !holding_[s]) {
       for (std::size_t g = 0; g < garments_.size(); ++g) {
-        const int id = garments_[g].cloth->grasp(X, scene_.grasp_reach, scene_.grip_force);
+        Cloth& c = *garments_[g].cloth;
+        const int id = scene_.grasp_touched_layer
+                           ? c.grasp_touched_layer(X, scene_.grasp_reach, scene_.grip_force)
+                           : c.grasp(X, scene_.grasp_reach, scene_.grip_force);
         if (id >= 0) held_[s].push_back({static_cast<int>(g), id});
       }
     } else if (!hold && holding_[s]) {

@@ -165,6 +165,7 @@ sim::SceneDescription held_trial_scene(const HeldTrialSettings& s) {
   p.yaw_deg = 0;
   sc.garments = {p};
   sc.grasp_reach = s.grasp_reach_m;
+  sc.grasp_touched_layer = s.grasp_touched_layer;
   sc.kinect_azimuth_deg = s.camera_azimuth_deg;
   sc.kinect_elevation_deg = s.camera_elevation_deg;
   sc.kinect_distance = s.camera_distance_m;

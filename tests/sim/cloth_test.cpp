@@ -221,6 +221,44 @@ TEST(Cloth, SelfCollisionKeepsTwoLayersApart) {
   }
 }
 
+TEST(Cloth, TouchedLayerGraspTakesTheTopSheetOnly) {
+  // Two flat sheets 1 cm apart (a garment lying flat): a 3 cm pinch on the top one takes both
+  // with grasp(), only the top one with grasp_touched_layer().
+  Eigen::Isometry3d low = Eigen::Isometry3d::Identity(), high = low;
+  low.translation() = Vec3(0, 0, 0.10);
+  high.translation() = Vec3(0, 0, 0.11);
+  TriangleMesh m = sheet(0.2, 0.2, 0.02, low);
+  const int offset = static_cast<int>(m.vertices.size());
+  const TriangleMesh top = sheet(0.2, 0.2, 0.02, high);
+  for (const auto& v : top.vertices) m.vertices.push_back(v);
+  for (const auto& t : top.triangles) m.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+  const Eigen::Isometry3d pinch(Eigen::Translation3d(0.0, 0.0, 0.112));
+  auto layers = [&](bool touched) {
+    Cloth c(m, knit_material());
+    const int id = touched ? c.grasp_touched_layer(pinch, 0.03, 10) : c.grasp(pinch, 0.03, 10);
+    EXPECT_GE(id, 0);
+    // Held particles stay where the pinch holds them; the free ones fall.
+    const std::vector<Vec3> before = c.positions();
+    for (int k = 0; k < 12; ++k) c.step(1.0 / 240);
+    int bottom = 0, upper = 0;
+    for (int i = 0; i < static_cast<int>(m.vertices.size()); ++i)
+      if ((c.positions()[i] - before[i]).norm() < 1e-9) (i < offset ? bottom : upper) += 1;
+    EXPECT_EQ(bottom + upper, c.grasp_status(id).particles);
+    return std::pair{bottom, upper};
+  };
+  const auto [b_all, t_all] = layers(false);
+  const auto [b_top, t_top] = layers(true);
+  EXPECT_GT(b_all, 0);
+  EXPECT_EQ(t_all, t_top);
+  EXPECT_GT(t_top, 4);
+  EXPECT_EQ(b_top, 0);
+  // Nothing in reach: −1, as grasp().
+  Cloth c(m, knit_material());
+  EXPECT_EQ(c.grasp_touched_layer(Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.5)), 0.03, 10),
+            -1);
+  EXPECT_INVALID(c.grasp_touched_layer(pinch, 0.0, 10), "reach");
+}
+
 TEST(Cloth, GraspHoldsBelowItsMaximumForceAndSlipsAbove) {
   Eigen::Isometry3d upright = Eigen::Isometry3d::Identity();
   upright.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitX()).toRotationMatrix();

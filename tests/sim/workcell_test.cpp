@@ -201,6 +201,10 @@ TEST(Workcell, SceneJsonIsStrict) {
                              "s.json"),
                  "used twice");
   EXPECT_INVALID(parse_scene("{", "s.json"), "malformed JSON");
+  EXPECT_INVALID(parse_scene(R"({"robot": {"grasp_touched_layer": "yes"}})", "s.json"),
+                 "grasp_touched_layer");
+  EXPECT_TRUE(
+      parse_scene(R"({"robot": {"grasp_touched_layer": true}})", "s.json").grasp_touched_layer);
   EXPECT_INVALID(
       parse_scene(R"({"objects": [{"type": "mesh", "file": "nope.obj", "position": [0, 0, 0]}]})",
                   "s.json"),

@@ -80,6 +80,17 @@ TEST(HeldTrial, TShirtLikeGarmentIsAChildsShirtWithinReach) {
   EXPECT_TRUE(t.v1_towards_opening);
 }
 
+TEST(HeldTrial, SceneCarriesTheGraspAndEdgeSettings) {
+  HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
+  EXPECT_FALSE(held_trial_scene(s).grasp_touched_layer);
+  s.grasp_touched_layer = true;
+  s.grasp_reach_m = 0.025;
+  const sim::SceneDescription sc = held_trial_scene(s);
+  EXPECT_TRUE(sc.grasp_touched_layer);
+  EXPECT_DOUBLE_EQ(sc.grasp_reach, 0.025);
+  EXPECT_DOUBLE_EQ(s.held.edges.jump_factor, 0.0);  // the plain detector by default
+}
+
 TEST(HeldTrial, BadSettings) {
   HeldTrialSettings s;
   s.spacing = 0;

@@ -104,6 +104,11 @@ class Cloth {
   /// not an error).
   /// @throws InvalidArgument if reach ≤ 0 or max_force ≤ 0 or either is not finite.
   int grasp(const Eigen::Isometry3d& pinch, double reach, double max_force);
+  /// As grasp(), but only the layer the pinch touches: the free particles within `reach` that
+  /// are connected to the nearest one through cloth edges inside the ball. Fingertips closing on
+  /// a garment lying flat take its top layer, not the layer beneath (unless a fold joins them
+  /// within reach).
+  int grasp_touched_layer(const Eigen::Isometry3d& pinch, double reach, double max_force);
   /// A kinematic finger pair closing on the cloth (thesis 6.3.3: the cap held between thumb and
   /// forefinger): attaches every free particle between the two capsules — within the gap between
   /// their surfaces (plus the cloth thickness) of both — to the frame `pinch` (as grasp()). Returns
@@ -167,7 +172,7 @@ class Cloth {
   void check_grasp(int id) const;
   /// Attaches the free particles for which `held` is true to a new grasp; −1 if there is none.
   int attach(const Eigen::Isometry3d& pinch, double max_force,
-             const std::function<bool(const Eigen::Vector3d&)>& held);
+             const std::function<bool(std::size_t)>& held);  ///< held(particle index)
   void project_contacts(bool first, StepReport& report);
 
   TriangleMesh rest_;

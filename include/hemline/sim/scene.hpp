@@ -6,7 +6,8 @@
 //    "kinect": {"target": [0, 0, 0], "distance": 1.1, "elevation_deg": 45, "azimuth_deg": 0,
 //               "noise": true},
 //    "robot": {"urdf": "data/robot/bimanual.urdf", "base": [-0.62, 0, -0.2], "yaw_deg": 0,
-//              "joints": {...}, "grip_force": 10, "grasp_reach": 0.015} | false,
+//              "joints": {...}, "grip_force": 10, "grasp_reach": 0.015,
+//                        "grasp_touched_layer": false} | false,
 //    "objects": [{"name": "head", "type": "ellipsoid", "center": [..], "radii": [..]},
 //                {"name": "scan", "type": "mesh", "file": "head.obj", "position": [..],
 //                 "scale": 1, "yaw_deg": 0},
@@ -83,6 +84,9 @@ struct SceneDescription {
   JointState robot_joints;
   double grip_force = 10.0;    ///< N per hand
   double grasp_reach = 0.015;  ///< m
+  /// true: a closing hand takes only the cloth layer its pinch touches (Cloth::
+  /// grasp_touched_layer), false: every particle within grasp_reach (Cloth::grasp)
+  bool grasp_touched_layer = false;
   std::vector<SceneObject> objects;
   CandySettings candy;
   std::vector<GarmentPlacement> garments;
