@@ -53,6 +53,22 @@ void median9_row(const float* __restrict p0, const float* __restrict p1, const f
   }
 }
 
+// The unit normal a × b (as Eigen's cross product and norm compute it) and validity 1 if
+// valid > 0 and a × b ≠ 0, else zeros (a float mask and divisions on both sides of the select:
+// no branch, so the callers' loops vectorize).
+struct NormalSample {
+  float x, y, z, ok;
+};
+inline NormalSample unit_normal(float ax, float ay, float az, float bx, float by, float bz,
+                                float valid) {
+  const float cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+  const float len = std::sqrt(cx * cx + (cy * cy + cz * cz));
+  const float good = valid > 0.0F && len > 0.0F ? 1.0F : 0.0F;
+  const float div = good > 0.0F ? len : 1.0F;
+  const float qx = cx / div, qy = cy / div, qz = cz / div;
+  return {good > 0.0F ? qx : 0.0F, good > 0.0F ? qy : 0.0F, good > 0.0F ? qz : 0.0F, good};
+}
+
 // Camera-frame unit normals of the row for r ≤ u < W − r, from the points ± r away (row zc,
 // rows zt / zb r above / below; x ray factors xs, y ray factors of the three rows); the four
 // planes 0 where a depth is missing.
@@ -64,17 +80,10 @@ void normals_row(const float* __restrict zc, const float* __restrict zt, const f
     const float zl = zc[u - r], zr = zc[u + r], zu = zt[u], zd = zb[u], xu = xs[u];
     const float ax = xs[u + r] * zr - xs[u - r] * zl, ay = yc * zr - yc * zl, az = zr - zl;
     const float bx = xu * zd - xu * zu, by = yb * zd - yt * zu, bz = zd - zu;
-    const float cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
-    const float len = std::sqrt(cx * cx + (cy * cy + cz * cz));
     const float c = zc[u];
-    // NaN depths make len NaN, and NaN > 0 is false.
-    const float good = len > 0.0F && c == c ? 1.0F : 0.0F;
-    const float div = good > 0.0F ? len : 1.0F;
-    const float qx = cx / div, qy = cy / div, qz = cz / div;
-    ox[u] = good > 0.0F ? qx : 0.0F;
-    oy[u] = good > 0.0F ? qy : 0.0F;
-    oz[u] = good > 0.0F ? qz : 0.0F;
-    ok[u] = good;
+    // NaN depths make the normal's length NaN, and NaN > 0 is false.
+    const NormalSample q = unit_normal(ax, ay, az, bx, by, bz, c == c ? 1.0F : 0.0F);
+    ox[u] = q.x, oy[u] = q.y, oz[u] = q.z, ok[u] = q.ok;
   }
 }
 
@@ -99,7 +108,8 @@ void cosine_row(const float* __restrict nx, const float* __restrict ny, const fl
   }
 }
 
-// The same two kernels when depth jumps split the surfaces (jump factor f > 0): a neighbour
+// The same two kernels when depth jumps split the surfaces (jump factor f > 0; scalar code —
+// the compiler does not vectorize these two): a neighbour
 // whose depth differs from the pixel's by more than f · z is on another surface. The normal
 // then uses the one-sided difference on the pixel's side (none if both sides jump), the mean
 // cosine only the neighbours on the pixel's surface, and a pixel with a farther surface (or no
@@ -119,15 +129,9 @@ void normals_row_jumps(const float* __restrict zc, const float* __restrict zt,
     const float yD = bok ? yb : yc, zD = bok ? zd : c;  // lower end
     const float yU = tok ? yt : yc, zU = tok ? zu : c;  // upper end
     const float bx = xu * zD - xu * zU, by = yD * zD - yU * zU, bz = zD - zU;
-    const float cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
-    const float len = std::sqrt(cx * cx + (cy * cy + cz * cz));
-    const float good = (lok || rok) && (tok || bok) && len > 0.0F ? 1.0F : 0.0F;
-    const float div = good > 0.0F ? len : 1.0F;
-    const float qx = cx / div, qy = cy / div, qz = cz / div;
-    ox[u] = good > 0.0F ? qx : 0.0F;
-    oy[u] = good > 0.0F ? qy : 0.0F;
-    oz[u] = good > 0.0F ? qz : 0.0F;
-    ok[u] = good;
+    const NormalSample q =
+        unit_normal(ax, ay, az, bx, by, bz, (lok || rok) && (tok || bok) ? 1.0F : 0.0F);
+    ox[u] = q.x, oy[u] = q.y, oz[u] = q.z, ok[u] = q.ok;
   }
 }
 
