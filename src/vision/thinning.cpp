@@ -1,112 +1,115 @@
 #include "hemline/vision/thinning.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
-#include <array>
+#include <cstdint>
 #include <vector>
 
 namespace hemline::vision {
 namespace {
 
-// Zhang–Suen's test on a neighbourhood given as its 8 values p2 … p9 (clockwise from north).
-bool deletable_rule(int p2, int p3, int p4, int p5, int p6, int p7, int p8, int p9, int pass) {
-  const int B = p2 + p3 + p4 + p5 + p6 + p7 + p8 + p9;
-  if (B < 2 || B > 6) return false;
-  const int A = (!p2 && p3) + (!p3 && p4) + (!p4 && p5) + (!p5 && p6) + (!p6 && p7) + (!p7 && p8) +
-                (!p8 && p9) + (!p9 && p2);
-  if (A != 1) return false;
-  return pass == 0 ? (p2 * p4 * p6 == 0 && p4 * p6 * p8 == 0)
-                   : (p2 * p4 * p8 == 0 && p2 * p6 * p8 == 0);
+using Word = std::uint64_t;
+
+// Bits set where at least two of the eight inputs are set, bit-sliced over 64 pixels.
+Word at_least_two(const Word (&p)[8]) {
+  Word one = 0, two = 0;
+  for (const Word x : p) {
+    two |= one & x;
+    one |= x;
+  }
+  return two;
 }
 
-// The rule tabulated for both sub-iterations over the 256 neighbourhoods (bit k = p(k + 2)).
-struct DeletableTable {
-  std::array<std::array<std::uint8_t, 256>, 2> t{};
-  DeletableTable() {
-    for (int pass = 0; pass < 2; ++pass)
-      for (int c = 0; c < 256; ++c)
-        t[pass][c] = deletable_rule(c & 1, c >> 1 & 1, c >> 2 & 1, c >> 3 & 1, c >> 4 & 1,
-                                    c >> 5 & 1, c >> 6 & 1, c >> 7 & 1, pass);
+// Bits set where exactly one of the eight inputs is set.
+Word exactly_one(const Word (&t)[8]) {
+  Word one = 0, two = 0;
+  for (const Word x : t) {
+    two |= one & x;
+    one |= x;
   }
-};
-
-// Zhang–Suen's test for one pixel of a framed image (a one-pixel frame of zeros).
-bool deletable(const std::uint8_t* a, std::size_t i, int pw, int pass) {
-  static const DeletableTable table;
-  const int code = a[i - pw] | a[i - pw + 1] << 1 | a[i + 1] << 2 | a[i + pw + 1] << 3 |
-                   a[i + pw] << 4 | a[i + pw - 1] << 5 | a[i - 1] << 6 | a[i - pw - 1] << 7;
-  return table.t[pass][code] != 0;
+  return one & ~two;
 }
 
 }  // namespace
 
-BinaryImage zhang_suen_thinning(const BinaryImage& image, int threads) {
+// Bit-parallel Zhang–Suen: 64 pixels per machine word, the rule of every pixel of a row in a
+// few dozen logical operations on the row and its two neighbours. Pixel u of a row is bit u + 1
+// of its words (bit 0 and the bits past the width are a frame of zeros), with a zero row above
+// and below the image. A sub-iteration decides every pixel from the image before it (the
+// parallel algorithm) and then deletes; a row is evaluated only if it or a neighbouring row
+// changed in the last two sub-iterations (otherwise its pixels were tested on the same
+// neighbourhood in the previous sub-iteration of the same kind and stayed).
+BinaryImage zhang_suen_thinning(const BinaryImage& image, int /*threads*/) {
   const int W = image.width(), H = image.height();
-  const int nt = threads > 0 ? threads : std::max(1, omp_get_max_threads());
-  const int pw = W + 2;
-  std::vector<std::uint8_t> a(static_cast<std::size_t>(pw) * (H + 2), 0);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) a[static_cast<std::size_t>(v + 1) * pw + u + 1] = image(u, v) != 0;
-  const std::ptrdiff_t nb[8] = {-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1};
-  // Only the front is examined: set pixels with an unset neighbour at first, then pixels whose
-  // neighbourhood changed. A pixel that failed both sub-iterations with an unchanged
-  // neighbourhood cannot pass later until a neighbour goes. Each sub-iteration decides from the
-  // image as it was before it (the parallel algorithm), so the result is Zhang–Suen's.
-  std::vector<std::size_t> cand, next, del;
-  for (int v = 1; v <= H; ++v)
-    for (int u = 1; u <= W; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * pw + u;
-      if (!a[i]) continue;
-      bool edge = false;
-      for (std::ptrdiff_t d : nb) edge = edge || !a[i + d];
-      if (edge) cand.push_back(i);
-    }
-  std::vector<int> touched(a.size(), -1);  // last iteration a neighbour was deleted
-  std::vector<std::uint8_t> queued(a.size(), 0), flag;
-  for (int iter = 0; !cand.empty(); ++iter) {
+  const int nw = (W + 2 + 63) / 64;  // words per row
+  const int rows = H + 2;
+  std::vector<Word> a(static_cast<std::size_t>(rows) * nw, 0);
+  auto row = [&](int y) { return a.data() + static_cast<std::size_t>(y) * nw; };
+  for (int v = 0; v < H; ++v) {
+    Word* r = row(v + 1);
+    const std::uint8_t* in = image.data() + static_cast<std::size_t>(v) * W;
+    for (int u = 0; u < W; ++u)
+      if (in[u]) r[(u + 1) >> 6] |= Word{1} << ((u + 1) & 63);
+  }
+  // changed[y]: the last sub-iteration that deleted a pixel of row y (−3: never).
+  std::vector<int> changed(static_cast<std::size_t>(rows), -3);
+  std::vector<Word> del(static_cast<std::size_t>(rows) * nw, 0);
+  std::vector<char> deleting(static_cast<std::size_t>(rows), 0);
+  int quiet = 0;  // consecutive sub-iterations without a deletion
+  for (int sub = 0; quiet < 2; ++sub) {
+    const int pass = sub % 2;
     bool any = false;
-    for (int pass = 0; pass < 2; ++pass) {
-      flag.assign(cand.size(), 0);
-      const long n = static_cast<long>(cand.size());
-#pragma omp parallel for schedule(static) num_threads(nt) if (n > 65536)
-      for (long k = 0; k < n; ++k) flag[k] = a[cand[k]] && deletable(a.data(), cand[k], pw, pass);
-      del.clear();
-      for (long k = 0; k < n; ++k)
-        if (flag[k]) del.push_back(cand[k]);
-      for (std::size_t i : del) a[i] = 0;
-      for (std::size_t i : del)
-        for (std::ptrdiff_t d : nb) touched[i + d] = iter;
-      any = any || !del.empty();
-      if (pass == 0) {
-        // The second sub-iteration also sees pixels that became front in the first.
-        for (std::size_t i : cand) queued[i] = 1;
-        for (std::size_t i : del)
-          for (std::ptrdiff_t d : nb) {
-            const std::size_t j = i + d;
-            if (a[j] && !queued[j]) queued[j] = 1, cand.push_back(j);
-          }
-        for (std::size_t i : cand) queued[i] = 0;
+    for (int y = 1; y <= H; ++y) {
+      deleting[static_cast<std::size_t>(y)] = 0;
+      const int last =
+          std::max({changed[static_cast<std::size_t>(y - 1)], changed[static_cast<std::size_t>(y)],
+                    changed[static_cast<std::size_t>(y + 1)]});
+      if (sub >= 2 && last < sub - 2) continue;
+      const Word *N = row(y - 1), *C = row(y), *S = row(y + 1);
+      Word* D = del.data() + static_cast<std::size_t>(y) * nw;
+      bool row_any = false;
+      for (int i = 0; i < nw; ++i) {
+        const Word c = C[i];
+        if (!c) {
+          D[i] = 0;
+          continue;
+        }
+        // The neighbour at u + 1 (east) of bit b is bit b + 1: shift right, carrying in the next
+        // word's low bit; at u − 1 (west): shift left, carrying the previous word's high bit.
+        auto east = [&](const Word* r) { return (r[i] >> 1) | (i + 1 < nw ? r[i + 1] << 63 : 0); };
+        auto west = [&](const Word* r) { return (r[i] << 1) | (i > 0 ? r[i - 1] >> 63 : 0); };
+        const Word p2 = N[i], p3 = east(N), p4 = east(C), p5 = east(S), p6 = S[i], p7 = west(S),
+                   p8 = west(C), p9 = west(N);
+        const Word p[8] = {p2, p3, p4, p5, p6, p7, p8, p9};
+        const Word q[8] = {~p2, ~p3, ~p4, ~p5, ~p6, ~p7, ~p8, ~p9};
+        // B = number of set neighbours in [2, 6]: at least two set and at least two unset.
+        const Word b26 = at_least_two(p) & at_least_two(q);
+        // A = number of 01 patterns in p2, p3, …, p9, p2 equal to 1.
+        const Word t[8] = {q[0] & p3, q[1] & p4, q[2] & p5, q[3] & p6,
+                           q[4] & p7, q[5] & p8, q[6] & p9, q[7] & p2};
+        const Word a1 = exactly_one(t);
+        const Word cond =
+            pass == 0 ? ~(p2 & p4 & p6) & ~(p4 & p6 & p8) : ~(p2 & p4 & p8) & ~(p2 & p6 & p8);
+        D[i] = c & b26 & a1 & cond;
+        row_any = row_any || D[i] != 0;
       }
+      deleting[static_cast<std::size_t>(y)] = row_any ? 1 : 0;
+      any = any || row_any;
     }
-    if (!any) break;
-    // Next front: candidates still set whose neighbourhood changed, and set neighbours of the
-    // deleted pixels (all marked `touched` this iteration).
-    next.clear();
-    for (std::size_t i : cand)
-      for (std::ptrdiff_t d : nb) {
-        const std::size_t j = i + d;
-        if (a[j] && touched[j] == iter && !queued[j]) queued[j] = 1, next.push_back(j);
-      }
-    for (std::size_t i : cand)
-      if (a[i] && touched[i] == iter && !queued[i]) queued[i] = 1, next.push_back(i);
-    for (std::size_t j : next) queued[j] = 0;
-    std::sort(next.begin(), next.end());
-    cand.swap(next);
+    for (int y = 1; y <= H; ++y) {
+      if (!deleting[static_cast<std::size_t>(y)]) continue;
+      Word* C = row(y);
+      const Word* D = del.data() + static_cast<std::size_t>(y) * nw;
+      for (int i = 0; i < nw; ++i) C[i] &= ~D[i];
+      changed[static_cast<std::size_t>(y)] = sub;
+    }
+    quiet = any ? 0 : quiet + 1;
   }
   BinaryImage out(W, H, 0);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) out(u, v) = a[static_cast<std::size_t>(v + 1) * pw + u + 1];
+  for (int v = 0; v < H; ++v) {
+    const Word* r = row(v + 1);
+    std::uint8_t* o = out.data() + static_cast<std::size_t>(v) * W;
+    for (int u = 0; u < W; ++u) o[u] = (r[(u + 1) >> 6] >> ((u + 1) & 63)) & 1;
+  }
   return out;
 }
 

@@ -169,6 +169,26 @@ TEST(ZhangSuen, EqualsTheTextbookAlgorithmOnRandomBlobs) {
   }
 }
 
+TEST(ZhangSuen, EqualsTheTextbookAlgorithmAcrossWordBoundaries) {
+  // Widths around multiples of 64 (the bit-parallel rows' words) and blobs cut by the border.
+  std::mt19937 rng(29);
+  for (int w : {1, 2, 61, 62, 63, 64, 65, 126, 127, 128, 129, 200}) {
+    BinaryImage im(w, 40, 0);
+    std::uniform_int_distribution<int> U(-3, w + 2), V(-3, 42), R(1, 8);
+    for (int k = 0; k < 2 + w / 10; ++k) {
+      const int cu = U(rng), cv = V(rng), r = R(rng);
+      for (int v = 0; v < 40; ++v)
+        for (int u = 0; u < w; ++u)
+          if ((u - cu) * (u - cu) + (v - cv) * (v - cv) <= r * r) im(u, v) = 1;
+    }
+    if (w >= 4)
+      for (int v = 0; v < 40; ++v) im(w - 1, v) = im(w - 2, v) = 1;  // a bar on the right border
+    EXPECT_EQ(vision::zhang_suen_thinning(im).pixels(), reference_thinning(im).pixels())
+        << "width " << w;
+  }
+  EXPECT_TRUE(vision::zhang_suen_thinning(BinaryImage(0, 0, 0)).pixels().empty());
+}
+
 TEST(ZhangSuen, ThinsToOnePixelKeepingTopology) {
   // A 5 px thick ring thins to a closed curve with the same hole; a thick bar to a line.
   const BinaryImage ring = draw(80, 60, {{10, 10, 70, 50}}, 5);
