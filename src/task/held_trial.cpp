@@ -282,7 +282,12 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
                                     w.robot().base().translation().y(), s.hold_position.z());
   detect::BoundaryGraspPlanner planner(h2, robot_point, cam_pos, s.boundary);
   std::vector<double> times;
-  detect::HeldDetection last;
+  // The trial's detection is the latest frame's that found an opening (the robot acts on its
+  // latest valid detection; the boundary grasp planner has seen every such frame), else the last
+  // frame's; scored against the true rim at that frame.
+  detect::HeldDetection last, used;
+  std::vector<Eigen::Vector3d> used_rim;
+  std::optional<sim::KinectCapture> used_cap;
   vision::DepthAverager avg(s.average_frames);
   BinaryImage robot_px;
   for (int k = 0; k < s.average_frames - 1 + s.detect_frames; ++k) {
@@ -322,13 +327,23 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     if (last.status == detect::HeldStatus::Ok) {
       ++t.frames_ok;
       t.boundary = planner.update(last.abcm_points);
+      used = last;
+      used_rim = r.truth_rim();
+      t.detection_frame = k - (s.average_frames - 1);
+      if (keep_frame) used_cap = cap;
     }
   }
   std::sort(times.begin(), times.end());
   t.detect_ms = times[times.size() / 2];
-  t.search_complete = last.search_complete;
-  t.detection_message = last.message;
-  const std::vector<Eigen::Vector3d> rim = r.truth_rim();
+  if (t.frames_ok == 0) {
+    used = last;
+    used_rim = r.truth_rim();
+    t.detection_frame = s.detect_frames - 1;
+    if (keep_frame) used_cap = cap;
+  }
+  t.search_complete = used.search_complete;
+  t.detection_message = used.message;
+  const std::vector<Eigen::Vector3d>& rim = used_rim;
   {
     std::set<std::uint32_t> seen;
     const std::size_t n = static_cast<std::size_t>(cap.truth.element_id.width()) *
@@ -341,13 +356,13 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
       vis += seen.count(static_cast<std::uint32_t>(i + 1)) > 0;
     t.rim_visible = static_cast<double>(vis) / static_cast<double>(rim.size());
   }
-  if (last.status == detect::HeldStatus::Ok) {
-    t.rim_error_m = mean_distance_to_closed_polyline(last.abcm_points, rim);
-    t.rim_coverage_m = mean_distance_to_closed_polyline(rim, last.abcm_points);
+  if (used.status == detect::HeldStatus::Ok) {
+    t.rim_error_m = mean_distance_to_closed_polyline(used.abcm_points, rim);
+    t.rim_coverage_m = mean_distance_to_closed_polyline(rim, used.abcm_points);
   }
   if (keep_frame) {
-    t.capture = cap;
-    t.detection = last;
+    t.capture = std::move(used_cap);
+    t.detection = used;
     t.truth_rim = rim;
   }
   {  // How open the true rim hangs: √(λ₂/λ₁) of its points' 3-D PCA (a slit: ≈ 0).
@@ -367,8 +382,8 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     if (t.rim_facing < s.edge_on_facing) return "edge_on_" + what;
     return what;
   };
-  if (last.status != detect::HeldStatus::Ok) {
-    t.detection_failure = failure(detect::to_string(last.status));
+  if (used.status != detect::HeldStatus::Ok) {
+    t.detection_failure = failure(detect::to_string(used.status));
     return finish();
   }
   if (t.rim_error_m > s.rim_tolerance_m || t.rim_coverage_m > s.rim_tolerance_m) {
@@ -435,6 +450,7 @@ std::string to_json(const HeldTrial& t) {
   j["detection"] = {{"ok", t.detected},
                     {"failure", t.detection_failure},
                     {"frames_ok", t.frames_ok},
+                    {"frame", t.detection_frame},
                     {"rim_visible", t.rim_visible},
                     {"rim_openness", t.rim_openness},
                     {"rim_facing", t.rim_facing},

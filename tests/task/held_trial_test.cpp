@@ -25,6 +25,7 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   // Detection: the cycle is the rim (both mean distances within 3 cm) in every frame.
   EXPECT_TRUE(t.detected) << t.detection_failure;
   EXPECT_EQ(t.frames_ok, s.detect_frames);
+  EXPECT_EQ(t.detection_frame, s.detect_frames - 1);  // the latest frame with a detection
   EXPECT_GT(t.rim_visible, 0.8);
   // Seen at a grazing angle (the rim's plane ~15° off the camera ray) and still found: the inside
   // of the cap shows as a depth jump.
@@ -47,6 +48,7 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   EXPECT_TRUE(j["success"].get<bool>());
   EXPECT_EQ(j["seed"].get<int>(), 3);
   for (const char* k : {"initial", "detection", "boundary"}) EXPECT_TRUE(j[k]["ok"].get<bool>());
+  EXPECT_EQ(j["detection"]["frame"].get<int>(), t.detection_frame);
 }
 
 TEST(HeldTrial, DeterministicAndScoredAgainstTheTruth) {

@@ -14,7 +14,8 @@
 //   detection       `detect_frames` frames 1/15 s apart, detect_held() on the motion-aware
 //                   mean depth of the last `average_frames` frames in a box around the hand's
 //                   image, the expected length = the target opening's rest length.
-//                   Success: the last frame's cycle is the rim: the mean distance of its 1 cm
+//                   Success: the cycle of the latest frame with a detection (else the last
+//                   frame: its failure) is the rim: the mean distance of its 1 cm
 //                   points to the true rim loop and that of the rim's particles to the cycle
 //                   (coverage: not just a piece of it) are both within `rim_tolerance_m`.
 //   boundary grasp  a BoundaryGraspPlanner fed every frame's detection → the other hand moves
@@ -117,17 +118,20 @@ struct HeldTrial {
   /// when the true rim hung as a slit (rim_openness < collapsed_openness), else edge_on_ when the
   /// camera saw its plane nearly edge-on (rim_facing < edge_on_facing)
   std::string detection_failure;
-  int frames_ok = 0;        ///< frames with a detection (status ok)
+  int frames_ok = 0;  ///< frames with a detection (status ok)
+  /// The frame (0 … detect_frames − 1) whose detection is the trial's: the latest with status
+  /// ok, else the last
+  int detection_frame = 0;
   double rim_visible = 0;   ///< share of the true rim's particles seen (last frame)
   double rim_openness = 0;  ///< √(λ₂/λ₁) of the true rim's points (1 round, 0 a slit)
   /// |cos| of the angle between the true rim's normal (its points' least principal axis) and the
   /// ray from the rim's centre to the camera: 1 = the opening faces the camera, 0 = edge-on
   double rim_facing = 0;
-  double rim_error_m = -1;     ///< mean distance detected points → true rim (last frame)
+  double rim_error_m = -1;     ///< mean distance detected points → true rim (detection frame)
   double rim_coverage_m = -1;  ///< mean distance true rim points → detected loop
   double detect_ms = 0;        ///< median detector time per frame
   bool search_complete = true;
-  std::string detection_message;  ///< the last frame's detector message (why no match, …)
+  std::string detection_message;  ///< the detection frame's detector message (why no match, …)
   // boundary grasp
   bool boundary_ok = false;
   std::string boundary_failure;  ///< no_segment, unreachable, missed, far_from_rim, dropped
@@ -137,12 +141,12 @@ struct HeldTrial {
   bool success = false;
   double sim_s = 0;
   std::vector<std::string> events;
-  /// The frame of the initial grasp, the last detection frame and its detection (kept when
-  /// requested).
+  /// The frame of the initial grasp, the detection frame (detection_frame) and its detection
+  /// (kept when requested).
   std::optional<sim::KinectCapture> initial_capture;
   std::optional<sim::KinectCapture> capture;
   std::optional<detect::HeldDetection> detection;
-  std::vector<Eigen::Vector3d> truth_rim;  ///< at the last detection frame
+  std::vector<Eigen::Vector3d> truth_rim;  ///< at the detection frame
 };
 
 /// Runs one trial (deterministic in the seed). `keep_frame`: fill capture/detection/truth_rim.
