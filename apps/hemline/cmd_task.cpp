@@ -62,6 +62,7 @@ void add_task(CLI::App& app) {
     int close_gaps = -1;
     double jump_factor = -1;
     std::string layer;
+    double length_weight = -1;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--garment", o->garments,
@@ -86,6 +87,9 @@ void add_task(CLI::App& app) {
                   "What a closing hand takes: 'touched' (the layer its pinch touches) or 'all' "
                   "(every particle within --reach); default: the trial's setting")
       ->check(CLI::IsMember({"touched", "all"}));
+  cmd->add_option("--length-weight", o->length_weight,
+                  "Rank convex-enough cycles by ratio - this * |length / expected - 1| (0 = the "
+                  "best ratio, the thesis; default: the trial's setting)");
   cmd->add_option("--average", o->average, "Depth frames averaged for each detection");
   cmd->add_option("--length-tolerance", o->length_tolerance,
                   "Cycles within this relative tolerance of the opening's length are candidates");
@@ -121,6 +125,7 @@ void add_task(CLI::App& app) {
       if (o->close_gaps >= 0) st.held.close_gaps_px = o->close_gaps;
       if (o->jump_factor >= 0) st.held.edges.jump_factor = o->jump_factor;
       if (!o->layer.empty()) st.grasp_touched_layer = o->layer == "touched";
+      if (o->length_weight >= 0) st.held.length_weight = o->length_weight;
       if (!o->hold.empty()) st.hold_position = {o->hold[0], o->hold[1], o->hold[2]};
       st.camera_elevation_deg = o->cam_elevation;
       st.camera_distance_m = o->cam_distance;

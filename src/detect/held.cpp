@@ -52,6 +52,8 @@ void HeldOptions::validate(const std::string& who) const {
               prefilter_min_ratio <= 1,
           who, ": convexity ratios must lie in [0, 1]");
   require(std::isfinite(abcm_spacing_m) && abcm_spacing_m > 0, who, ": ABCM spacing must be > 0");
+  require(std::isfinite(length_weight) && length_weight >= 0, who, ": length weight ",
+          length_weight, " must be >= 0");
   require(std::isfinite(max_depth_m) && max_depth_m >= 0, who, ": max depth must be >= 0 (got ",
           max_depth_m, ")");
   if (roi) require(roi->u0 < roi->u1 && roi->v0 < roi->v1, who, ": empty region of interest");
@@ -229,7 +231,8 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
     }
     return std::pair{pts, at};
   };
-  double best_ratio = -1;
+  double best_ratio = -1, best_score = -std::numeric_limits<double>::infinity();
+  bool best_meets = false;
   for (const auto& c : cs.cycles) {
     std::vector<int> edges;
     for (int k : c) edges.push_back(kept[k]);
@@ -242,7 +245,16 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
     if (o.expected_length_m > 0 && std::abs(len / o.expected_length_m - 1) > o.length_tolerance)
       continue;
     const double r = convexity_ratio(px, depth, o.search_radius, o.side_offset, true);
-    if (r > best_ratio) {
+    // The thesis: the best ratio (among cycles of the expected length); with a length weight,
+    // cycles that reach the minimal ratio are ranked by ratio − weight · |length / expected − 1|
+    // (and before every cycle below it).
+    const bool meets = r >= o.min_convex_ratio;
+    const double score = meets && o.length_weight > 0 && o.expected_length_m > 0
+                             ? r - o.length_weight * std::abs(len / o.expected_length_m - 1)
+                             : r;
+    if (std::pair(meets, score) > std::pair(best_meets, best_score)) {
+      best_meets = meets;
+      best_score = score;
       best_ratio = r;
       out.cycle_px = px;
       out.convex_ratio = r;

@@ -118,6 +118,39 @@ TEST(DetectHeld, ClosingGapsBridgesABrokenRim) {
   EXPECT_INVALID(detect_held(rim_and_valley(), cam(), o), "close gaps");
 }
 
+TEST(DetectHeld, LengthWeightPrefersTheCycleOfTheExpectedLength) {
+  // Two convex ridges: radius 50 px around (100, 120) and 32 px around (235, 120), both 0.8 m
+  // away; the expected length is the larger one's, the smaller is within the ±50 % tolerance.
+  DepthImage d(320, 240, 1.0F);
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const double r1 = std::hypot(u - 100, v - 120), r2 = std::hypot(u - 235, v - 120);
+      double z = 1.0;
+      if (r1 < 75) z = 0.8 + 0.003 * std::abs(r1 - 50);
+      if (r2 < 50) z = 0.8 + 0.003 * std::abs(r2 - 32);
+      d(u, v) = static_cast<float>(z);
+    }
+  HeldOptions o;
+  o.expected_length_m = 2 * M_PI * 50 * 0.8 / cam().intrinsics().fx;
+  auto centre_u = [](const HeldDetection& h) {
+    double s = 0;
+    for (const auto& p : h.cycle_px) s += p.x();
+    return s / static_cast<double>(h.cycle_px.size());
+  };
+  o.length_weight = 1.0;
+  const HeldDetection w = detect_held(d, cam(), o);
+  ASSERT_EQ(w.status, HeldStatus::Ok) << w.message;
+  EXPECT_NEAR(centre_u(w), 100, 5);
+  EXPECT_NEAR(w.length_m, o.expected_length_m, 0.1 * o.expected_length_m);
+  // Without the weight the better ratio decides, whichever ring that is; both are convex.
+  o.length_weight = 0;
+  const HeldDetection plain = detect_held(d, cam(), o);
+  ASSERT_EQ(plain.status, HeldStatus::Ok) << plain.message;
+  EXPECT_GE(plain.convex_ratio, w.convex_ratio);
+  o.length_weight = -1;
+  EXPECT_INVALID(detect_held(d, cam(), o), "length weight");
+}
+
 TEST(DetectHeld, FlatSceneHasNoCycleAndLimitsAreReported) {
   const HeldDetection h = detect_held(DepthImage(320, 240, 1.0F), cam());
   EXPECT_EQ(h.status, HeldStatus::NoCycle) << h.message;

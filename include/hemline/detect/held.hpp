@@ -32,7 +32,11 @@ struct HeldOptions {
   int search_radius = 2;           ///< p*: nearest pixel within this of an edge pixel
   int side_offset = 4;             ///< the left/right pixels of the convexity test
   double min_convex_ratio = 0.5;   ///< the selected cycle must reach this
-  int min_cycle_px = 30;           ///< shorter cycles (thinning artefacts) are not candidates
+  /// 0: the cycle with the best convexity ratio is selected (the thesis). > 0: among the cycles
+  /// that reach min_convex_ratio, the best ratio − length_weight · |length / expected − 1| (a
+  /// piece of the rim closed by a fold is shorter than the rim).
+  double length_weight = 0.0;
+  int min_cycle_px = 30;  ///< shorter cycles (thinning artefacts) are not candidates
   /// Edge pixels are grown by this many pixels (a square) before the holes are filled and the
   /// map is thinned: gaps up to twice this wide in an edge contour are bridged, so a rim whose
   /// edge breaks here and there still closes to a cycle. 0 = none.
