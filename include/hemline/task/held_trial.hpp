@@ -57,8 +57,10 @@ struct HeldTrialSettings {
   /// ~6 cm apart, so closing them catches fabric within ~3 cm of the point they meet at.
   double grasp_reach_m = 0.03;
   /// The hands take only the cloth layer their pinch touches (a garment lying flat: its top
-  /// layer, as fingertips closing from above do), not both layers within grasp_reach_m.
-  bool grasp_touched_layer = false;
+  /// layer, as the thesis's thumb and forefinger closing from above do), not both layers within
+  /// grasp_reach_m (false: every particle in reach; the knit cap then hangs with its opening
+  /// pinched: 18/50 instead of 22/50 overall under the last-frame rule).
+  bool grasp_touched_layer = true;
   /// The Kinect (the workcell's: across the table, facing the robot, 45° down).
   double camera_azimuth_deg = 0, camera_elevation_deg = 45, camera_distance_m = 1.1;
   Eigen::Vector3d camera_target{0.0, 0.0, 0.0};
