@@ -41,6 +41,9 @@ bench:
 	./build/bench/model_bench
 	./build/bench/sim_bench
 	./build/bench/kinect_bench
+	./build/bench/detect_bench
+	./build/bench/held_bench
+	PYTHONPATH=build/python /usr/bin/python3 bench/held_py_bench.py
 	bench/cmaes_bench.sh build out/cmaes-bench
 
 ## libFuzzer + ASan/UBSan on the PCD and PLY readers (60 s each)

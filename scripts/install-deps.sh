@@ -17,7 +17,7 @@ packages=(
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev libpagmo-dev python3-cmaes libbullet-dev libembree-dev libopencv-contrib-dev
-            libboost-graph-dev)
+            libboost-graph-dev python3-skimage python3-networkx)
 fi
 
 missing=()
