@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "hemline/core/error.hpp"
 #include "hemline/io/pcd.hpp"
@@ -22,17 +23,22 @@ const Camera& cam() {
 
 // Depth rises away from a ridge circle (radius 50 px around (110, 120): the rim, nearest the
 // camera) and falls towards a valley circle (radius 40 px around (240, 120)).
-DepthImage rim_and_valley() {
+// A 320 × 240 depth image from its depth function of the pixel's distances to (c1, 120) and
+// (c2, 120).
+DepthImage two_circles(double c1, double c2, const std::function<double(double, double)>& z) {
   DepthImage d(320, 240, 1.0F);
   for (int v = 0; v < 240; ++v)
-    for (int u = 0; u < 320; ++u) {
-      const double r1 = std::hypot(u - 110, v - 120), r2 = std::hypot(u - 240, v - 120);
-      double z = 1.0;
-      if (r1 < 75) z = 0.8 + 0.003 * std::abs(r1 - 50);
-      if (r2 < 60) z = 1.0 + 0.003 * (20 - std::abs(r2 - 40));
-      d(u, v) = static_cast<float>(z);
-    }
+    for (int u = 0; u < 320; ++u)
+      d(u, v) = static_cast<float>(z(std::hypot(u - c1, v - 120), std::hypot(u - c2, v - 120)));
   return d;
+}
+
+DepthImage rim_and_valley() {
+  return two_circles(110, 240, [](double r1, double r2) {
+    if (r2 < 60) return 1.0 + 0.003 * (20 - std::abs(r2 - 40));  // the valley where they overlap
+    if (r1 < 75) return 0.8 + 0.003 * std::abs(r1 - 50);
+    return 1.0;
+  });
 }
 
 }  // namespace
@@ -121,15 +127,11 @@ TEST(DetectHeld, ClosingGapsBridgesABrokenRim) {
 TEST(DetectHeld, LengthWeightPrefersTheCycleOfTheExpectedLength) {
   // Two convex ridges: radius 50 px around (100, 120) and 32 px around (235, 120), both 0.8 m
   // away; the expected length is the larger one's, the smaller is within the ±50 % tolerance.
-  DepthImage d(320, 240, 1.0F);
-  for (int v = 0; v < 240; ++v)
-    for (int u = 0; u < 320; ++u) {
-      const double r1 = std::hypot(u - 100, v - 120), r2 = std::hypot(u - 235, v - 120);
-      double z = 1.0;
-      if (r1 < 75) z = 0.8 + 0.003 * std::abs(r1 - 50);
-      if (r2 < 50) z = 0.8 + 0.003 * std::abs(r2 - 32);
-      d(u, v) = static_cast<float>(z);
-    }
+  const DepthImage d = two_circles(100, 235, [](double r1, double r2) {
+    if (r2 < 50) return 0.8 + 0.003 * std::abs(r2 - 32);
+    if (r1 < 75) return 0.8 + 0.003 * std::abs(r1 - 50);
+    return 1.0;
+  });
   HeldOptions o;
   o.expected_length_m = 2 * M_PI * 50 * 0.8 / cam().intrinsics().fx;
   auto centre_u = [](const HeldDetection& h) {
