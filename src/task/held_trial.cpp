@@ -324,23 +324,21 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
       }
     last = detect::detect_held(avg.mean(), cam, ho, &robot_px);
     times.push_back(last.total_ms);
-    if (last.status == detect::HeldStatus::Ok) {
+    const bool ok = last.status == detect::HeldStatus::Ok;
+    if (ok) {
       ++t.frames_ok;
       t.boundary = planner.update(last.abcm_points);
+    }
+    const int frame = k - (s.average_frames - 1);
+    if (ok || (frame == s.detect_frames - 1 && t.frames_ok == 0)) {
       used = last;
       used_rim = r.truth_rim();
-      t.detection_frame = k - (s.average_frames - 1);
+      t.detection_frame = frame;
       if (keep_frame) used_cap = cap;
     }
   }
   std::sort(times.begin(), times.end());
   t.detect_ms = times[times.size() / 2];
-  if (t.frames_ok == 0) {
-    used = last;
-    used_rim = r.truth_rim();
-    t.detection_frame = s.detect_frames - 1;
-    if (keep_frame) used_cap = cap;
-  }
   t.search_complete = used.search_complete;
   t.detection_message = used.message;
   const std::vector<Eigen::Vector3d>& rim = used_rim;
