@@ -58,6 +58,7 @@ void add_task(CLI::App& app) {
     double threshold = 0.8;
     std::vector<double> hold;
     double reach = 0.03;
+    double finger_span = -1;
     double length_tolerance = 0.5;
     int close_gaps = -1;
     double jump_factor = -1;
@@ -97,6 +98,9 @@ void add_task(CLI::App& app) {
       "--close-gaps", o->close_gaps,
       "Grow edges by this many px before thinning (bridges gaps; default: per garment)");
   cmd->add_option("--reach", o->reach, "Simulated hands catch cloth within this of the pinch (m)");
+  cmd->add_option("--finger-span", o->finger_span,
+                  "... of the segment from the fingertips this far back towards the palm (m; "
+                  "default: the trial's 0.07; 0 = the fingertips alone)");
   cmd->add_option("--hold", o->hold, "Post-grasp hand position x y z (m; y mirrored for the right)")
       ->expected(3);
   cmd->add_option("--camera", o->cam_azimuth,
@@ -121,6 +125,7 @@ void add_task(CLI::App& app) {
       st.held.edges.threshold = o->threshold;
       st.average_frames = o->average;
       st.grasp_reach_m = o->reach;
+      if (o->finger_span >= 0) st.finger_span_m = o->finger_span;
       st.held.length_tolerance = o->length_tolerance;
       if (o->close_gaps >= 0) st.held.close_gaps_px = o->close_gaps;
       if (o->jump_factor >= 0) st.held.edges.jump_factor = o->jump_factor;

@@ -400,35 +400,45 @@ StepReport Cloth::step(double dt) {
   return r;
 }
 
+double pinch_distance(const Eigen::Isometry3d& pinch, double span, const Eigen::Vector3d& x) {
+  const Vector3d d = x - pinch.translation();
+  const Vector3d axis = -pinch.linear().col(2).normalized();
+  const double t = std::clamp(d.dot(axis), 0.0, span);
+  return (d - t * axis).norm();
+}
+
 namespace {
-void check_pinch(const char* who, const Eigen::Isometry3d& pinch, double reach, double max_force) {
+void check_pinch(const char* who, const Eigen::Isometry3d& pinch, double reach, double max_force,
+                 double span) {
   require(std::isfinite(reach) && reach > 0, who, ": reach = ", reach, " must be > 0");
   require(std::isfinite(max_force) && max_force > 0, who, ": max_force = ", max_force,
           " must be > 0");
+  require(std::isfinite(span) && span >= 0, who, ": span = ", span, " must be >= 0");
   require(pinch.matrix().allFinite(), who, ": the pinch pose is not finite");
 }
 }  // namespace
 
-int Cloth::grasp(const Eigen::Isometry3d& pinch, double reach, double max_force) {
-  check_pinch("Cloth::grasp", pinch, reach, max_force);
-  const Eigen::Vector3d p = pinch.translation();
-  return attach(pinch, max_force, [&](std::size_t i) { return (x_[i] - p).norm() <= reach; });
+int Cloth::grasp(const Eigen::Isometry3d& pinch, double reach, double max_force, double span) {
+  check_pinch("Cloth::grasp", pinch, reach, max_force, span);
+  return attach(pinch, max_force,
+                [&](std::size_t i) { return pinch_distance(pinch, span, x_[i]) <= reach; });
 }
 
-int Cloth::grasp_touched_layer(const Eigen::Isometry3d& pinch, double reach, double max_force) {
-  check_pinch("Cloth::grasp_touched_layer", pinch, reach, max_force);
-  const Eigen::Vector3d p = pinch.translation();
+int Cloth::grasp_touched_layer(const Eigen::Isometry3d& pinch, double reach, double max_force,
+                               double span) {
+  check_pinch("Cloth::grasp_touched_layer", pinch, reach, max_force, span);
   const std::size_t n = x_.size();
+  std::vector<double> dist(n);
+  for (std::size_t i = 0; i < n; ++i) dist[i] = pinch_distance(pinch, span, x_[i]);
   auto free_in_reach = [&](std::size_t i) {
-    return w_[i] != 0 && grasped_by_[i] < 0 && (x_[i] - p).norm() <= reach;
+    return w_[i] != 0 && grasped_by_[i] < 0 && dist[i] <= reach;
   };
   int nearest = -1;
   for (std::size_t i = 0; i < n; ++i)
-    if (free_in_reach(i) &&
-        (nearest < 0 || (x_[i] - p).norm() < (x_[static_cast<std::size_t>(nearest)] - p).norm()))
+    if (free_in_reach(i) && (nearest < 0 || dist[i] < dist[static_cast<std::size_t>(nearest)]))
       nearest = static_cast<int>(i);
   if (nearest < 0) return -1;
-  // Breadth-first through the edges between particles inside the ball.
+  // Breadth-first through the edges between particles inside the region.
   std::vector<std::vector<int>> adj(n);
   for (const Edge& e : edges_)
     if (free_in_reach(static_cast<std::size_t>(e.a)) &&
@@ -550,6 +560,11 @@ void Cloth::release(int id) {
 GraspStatus Cloth::grasp_status(int id) const {
   check_grasp(id);
   return grasps_[id].status;
+}
+
+const std::vector<int>& Cloth::grasp_particles(int id) const {
+  check_grasp(id);
+  return grasps_[id].particles;
 }
 
 // All pairs (i < j) closer than `radius` now and further apart than the collision distance in

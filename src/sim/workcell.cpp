@@ -220,8 +220,9 @@ void Workcell::update_grasps() {
       for (std::size_t g = 0; g < garments_.size(); ++g) {
         Cloth& c = *garments_[g].cloth;
         const int id = scene_.grasp_touched_layer
-                           ? c.grasp_touched_layer(X, scene_.grasp_reach, scene_.grip_force)
-                           : c.grasp(X, scene_.grasp_reach, scene_.grip_force);
+                           ? c.grasp_touched_layer(X, scene_.grasp_reach, scene_.grip_force,
+                                                   scene_.finger_span)
+                           : c.grasp(X, scene_.grasp_reach, scene_.grip_force, scene_.finger_span);
         if (id >= 0) held_[s].push_back({static_cast<int>(g), id});
       }
     } else if (!hold && holding_[s]) {

@@ -102,6 +102,8 @@ void HeldTrialSettings::validate() const {
           ": face turn must lie in [-90, 90] degrees");
   require(std::isfinite(table_cut_m) && table_cut_m > 0, who, ": table cut must be > 0");
   require(std::isfinite(grasp_reach_m) && grasp_reach_m > 0, who, ": grasp reach must be > 0");
+  require(std::isfinite(finger_span_m) && finger_span_m >= 0, who, ": finger span ", finger_span_m,
+          " must be >= 0");
   require(std::isfinite(boundary_standoff_m) && boundary_standoff_m >= 0, who,
           ": boundary stand-off must be >= 0");
   require(std::isfinite(depth_window_m) && depth_window_m >= 0, who, ": depth window must be >= 0");
@@ -166,6 +168,7 @@ sim::SceneDescription held_trial_scene(const HeldTrialSettings& s) {
   sc.garments = {p};
   sc.grasp_reach = s.grasp_reach_m;
   sc.grasp_touched_layer = s.grasp_touched_layer;
+  sc.finger_span = s.finger_span_m;
   sc.kinect_azimuth_deg = s.camera_azimuth_deg;
   sc.kinect_elevation_deg = s.camera_elevation_deg;
   sc.kinect_distance = s.camera_distance_m;
@@ -405,23 +408,25 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     t.boundary_failure = "unreachable";
     return finish();
   }
-  // The particles the pinch will take (the workcell's rule: within the grasp reach).
-  const Eigen::Vector3d pinch = w.robot().hand_pose(h2).translation();
-  const auto& X = r.g().cloth->positions();
-  const auto& V = r.g().garment.mesh.vertices;
-  double near_rim = std::numeric_limits<double>::infinity();
+  const Eigen::Isometry3d pinch = w.robot().hand_pose(h2);
   t.grasp_nearest_m = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < X.size(); ++i) {
-    t.grasp_nearest_m = std::min(t.grasp_nearest_m, (X[i] - pinch).norm());
-    if ((X[i] - pinch).norm() > w.scene().grasp_reach) continue;
-    for (int j : openings[static_cast<std::size_t>(r.opening)].loop)
-      near_rim = std::min(near_rim, (V[i] - V[static_cast<std::size_t>(j)]).norm());
-  }
+  for (const Eigen::Vector3d& x : r.g().cloth->positions())
+    t.grasp_nearest_m =
+        std::min(t.grasp_nearest_m, sim::pinch_distance(pinch, w.scene().finger_span, x));
   r.posture(h2, HandPosture::Grasp, 0.3);
   if (!r.holding(h2)) {
     t.boundary_failure = "missed";
     return finish();
   }
+  // How near the rim (on the rest shape) the particles the hand took lie.
+  const auto& V = r.g().garment.mesh.vertices;
+  double near_rim = std::numeric_limits<double>::infinity();
+  for (const auto& held : w.grasps(h2))
+    for (int i :
+         w.garments()[static_cast<std::size_t>(held.garment)].cloth->grasp_particles(held.grasp))
+      for (int j : openings[static_cast<std::size_t>(r.opening)].loop)
+        near_rim = std::min(
+            near_rim, (V[static_cast<std::size_t>(i)] - V[static_cast<std::size_t>(j)]).norm());
   t.grasp_rim_distance_m = near_rim;
   if (near_rim > s.rim_reach_m) {
     t.boundary_failure = "far_from_rim";

@@ -259,6 +259,51 @@ TEST(Cloth, TouchedLayerGraspTakesTheTopSheetOnly) {
   EXPECT_INVALID(c.grasp_touched_layer(pinch, 0.0, 10), "reach");
 }
 
+TEST(Cloth, PinchDistanceIsTheDistanceToTheFingersSpan) {
+  // Fingertips at (0, 0, 0.1) approaching straight down (frame z = −world z): the span runs up
+  // to the palm end (0, 0, 0.1 + span).
+  Eigen::Isometry3d pinch(Eigen::Translation3d(0, 0, 0.1));
+  pinch.linear() = Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitX()).toRotationMatrix();
+  EXPECT_NEAR(pinch_distance(pinch, 0.07, Vec3(0, 0, 0.1)), 0, 1e-15);
+  EXPECT_NEAR(pinch_distance(pinch, 0.07, Vec3(0.02, 0, 0.15)), 0.02, 1e-15);  // beside
+  EXPECT_NEAR(pinch_distance(pinch, 0.07, Vec3(0, 0.03, 0.06)), 0.05, 1e-15);  // past the tips
+  EXPECT_NEAR(pinch_distance(pinch, 0.07, Vec3(0, 0, 0.2)), 0.03, 1e-15);      // past the palm
+  EXPECT_NEAR(pinch_distance(pinch, 0.0, Vec3(0.03, 0, 0.14)), 0.05, 1e-15);   // span 0: a ball
+}
+
+TEST(Cloth, FingerSpanCatchesAWallThatCurvesAwayFromTheTips) {
+  // A wall hanging from a rim along y at z = 0.2, sloping away (5 cm out per 7 cm down): the
+  // boundary grasp puts the fingertips 7 cm below the rim on the approach line, 4.1 cm from the
+  // wall — a 3 cm pinch at the tips misses it; fingers 7 cm long straddle it at the rim.
+  const Vec3 d = Vec3(0.05, 0, -0.07).normalized();
+  Eigen::Isometry3d wall = Eigen::Isometry3d::Identity();
+  wall.linear().col(0) = Vec3::UnitY();
+  wall.linear().col(1) = d;
+  wall.linear().col(2) = Vec3::UnitY().cross(d);
+  wall.translation() = Vec3(0, 0, 0.2) + 0.1 * d;
+  const TriangleMesh m = sheet(0.2, 0.2, 0.02, wall);
+  Eigen::Isometry3d tips(Eigen::Translation3d(0, 0, 0.13));
+  tips.linear() = Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitX()).toRotationMatrix();
+  for (bool touched : {false, true}) {
+    Cloth c(m, knit_material());
+    auto grasp = [&](double span) {
+      return touched ? c.grasp_touched_layer(tips, 0.03, 10, span) : c.grasp(tips, 0.03, 10, span);
+    };
+    EXPECT_EQ(grasp(0.0), -1) << "touched " << touched;
+    const int id = grasp(0.07);
+    ASSERT_GE(id, 0) << "touched " << touched;
+    int rim = 0;
+    for (int i : c.grasp_particles(id)) {
+      EXPECT_LE(pinch_distance(tips, 0.07, c.positions()[i]), 0.03 + 1e-12);
+      rim += std::abs(m.vertices[i].z() - 0.2) < 1e-9;
+    }
+    EXPECT_GE(rim, 3);  // the rim particles at y = 0, ±0.02 at least
+    EXPECT_EQ(static_cast<int>(c.grasp_particles(id).size()), c.grasp_status(id).particles);
+    EXPECT_INVALID(grasp(-0.01), "span");
+    EXPECT_INVALID(grasp(std::nan("")), "span");
+  }
+}
+
 TEST(Cloth, GraspHoldsBelowItsMaximumForceAndSlipsAbove) {
   Eigen::Isometry3d upright = Eigen::Isometry3d::Identity();
   upright.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitX()).toRotationMatrix();

@@ -203,6 +203,8 @@ TEST(Workcell, SceneJsonIsStrict) {
   EXPECT_INVALID(parse_scene("{", "s.json"), "malformed JSON");
   EXPECT_INVALID(parse_scene(R"({"robot": {"grasp_touched_layer": "yes"}})", "s.json"),
                  "grasp_touched_layer");
+  EXPECT_INVALID(parse_scene(R"({"robot": {"finger_span": -0.01}})", "s.json"), "finger_span");
+  EXPECT_DOUBLE_EQ(parse_scene(R"({"robot": {"finger_span": 0.07}})", "s.json").finger_span, 0.07);
   EXPECT_TRUE(
       parse_scene(R"({"robot": {"grasp_touched_layer": true}})", "s.json").grasp_touched_layer);
   EXPECT_INVALID(

@@ -91,7 +91,10 @@ TEST(HeldTrial, SceneCarriesTheGraspAndEdgeSettings) {
   const sim::SceneDescription sc = held_trial_scene(s);
   EXPECT_FALSE(sc.grasp_touched_layer);
   EXPECT_DOUBLE_EQ(sc.grasp_reach, 0.025);
+  EXPECT_DOUBLE_EQ(sc.finger_span, 0.07);           // the trial's default: d_grasp
   EXPECT_DOUBLE_EQ(s.held.edges.jump_factor, 0.0);  // the plain detector by default
+  s.finger_span_m = 0;
+  EXPECT_DOUBLE_EQ(held_trial_scene(s).finger_span, 0.0);
 }
 
 TEST(HeldTrial, BadSettings) {
@@ -101,6 +104,9 @@ TEST(HeldTrial, BadSettings) {
   s = {};
   s.hold_position = {0, 0, 0.05};
   EXPECT_INVALID(run_held_trial(s, 1), "hold position");
+  s = {};
+  s.finger_span_m = -0.01;
+  EXPECT_INVALID(run_held_trial(s, 1), "finger span");
   s = {};
   s.face_turn_deg = 120;
   EXPECT_INVALID(run_held_trial(s, 1), "face turn");

@@ -53,6 +53,11 @@ struct ClothOptions {
 /// of `mesh`: 1.05 × the largest triangle circumradius.
 double self_collision_distance_for(const TriangleMesh& mesh);
 
+/// The distance of `x` from a pinch's fingers: from the segment that runs from the pinch point
+/// back along the pinch frame's −z (the approach axis, fingertips → palm) by `span` (≥ 0; 0 =
+/// the pinch point). The region Cloth::grasp() takes is where this is ≤ its reach.
+double pinch_distance(const Eigen::Isometry3d& pinch, double span, const Eigen::Vector3d& x);
+
 /// A grasp: particles within `reach` of the pinch point follow the pinch frame rigidly (kinematic);
 /// the holding force is the sum of the constraint forces the cloth exerts on them plus their
 /// weight, averaged over a step's substeps; the grasp lets go ("slips") in a step where it exceeds
@@ -99,16 +104,19 @@ class Cloth {
   /// @throws InvalidArgument if dt ≤ 0 or not finite.
   StepReport step(double dt);
 
-  /// Closes a grasp at `pinch` (world frame): attaches every free particle within `reach` (m).
-  /// Returns the grasp id, or −1 if no particle is within reach (nothing is attached; a result,
-  /// not an error).
-  /// @throws InvalidArgument if reach ≤ 0 or max_force ≤ 0 or either is not finite.
-  int grasp(const Eigen::Isometry3d& pinch, double reach, double max_force);
-  /// As grasp(), but only the layer the pinch touches: the free particles within `reach` that
-  /// are connected to the nearest one through cloth edges inside the ball. Fingertips closing on
-  /// a garment lying flat take its top layer, not the layer beneath (unless a fold joins them
-  /// within reach).
-  int grasp_touched_layer(const Eigen::Isometry3d& pinch, double reach, double max_force);
+  /// Closes a grasp at `pinch` (world frame): attaches every free particle within `reach` (m)
+  /// of the fingers' span — the segment from the pinch point back along the pinch frame's −z
+  /// (the approach axis: from the fingertips towards the palm) by `span` m; span 0 = the pinch
+  /// point alone (a ball). Returns the grasp id, or −1 if no particle is within reach (nothing
+  /// is attached; a result, not an error).
+  /// @throws InvalidArgument if reach ≤ 0, max_force ≤ 0 or span < 0, or any is not finite.
+  int grasp(const Eigen::Isometry3d& pinch, double reach, double max_force, double span = 0);
+  /// As grasp(), but only the layer the pinch touches: the free particles within reach of the
+  /// span that are connected to the nearest one through cloth edges inside that region.
+  /// Fingertips closing on a garment lying flat take its top layer, not the layer beneath
+  /// (unless a fold joins them within reach); fingers straddling a garment's wall take the wall.
+  int grasp_touched_layer(const Eigen::Isometry3d& pinch, double reach, double max_force,
+                          double span = 0);
   /// A kinematic finger pair closing on the cloth (thesis 6.3.3: the cap held between thumb and
   /// forefinger): attaches every free particle between the two capsules — within the gap between
   /// their surfaces (plus the cloth thickness) of both — to the frame `pinch` (as grasp()). Returns
@@ -124,6 +132,8 @@ class Cloth {
   /// Opens a grasp: its particles are released.
   void release(int id);
   GraspStatus grasp_status(int id) const;
+  /// The particles a grasp attached (whether or not it still holds them).
+  const std::vector<int>& grasp_particles(int id) const;
 
   const std::vector<Eigen::Vector3d>& positions() const { return x_; }
   const std::vector<Eigen::Vector3d>& velocities() const { return v_; }

@@ -7,7 +7,7 @@
 //               "noise": true},
 //    "robot": {"urdf": "data/robot/bimanual.urdf", "base": [-0.62, 0, -0.2], "yaw_deg": 0,
 //              "joints": {...}, "grip_force": 10, "grasp_reach": 0.015,
-//                        "grasp_touched_layer": false} | false,
+//              "grasp_touched_layer": false, "finger_span": 0} | false,
 //    "objects": [{"name": "head", "type": "ellipsoid", "center": [..], "radii": [..]},
 //                {"name": "scan", "type": "mesh", "file": "head.obj", "position": [..],
 //                 "scale": 1, "yaw_deg": 0},
@@ -87,6 +87,9 @@ struct SceneDescription {
   /// true: a closing hand takes only the cloth layer its pinch touches (Cloth::
   /// grasp_touched_layer), false: every particle within grasp_reach (Cloth::grasp)
   bool grasp_touched_layer = false;
+  /// The fingers' span (m): a closing hand takes cloth within grasp_reach of the segment from its
+  /// tool point (the fingertips) back towards the palm by this much; 0 = the tool point alone
+  double finger_span = 0.0;
   std::vector<SceneObject> objects;
   CandySettings candy;
   std::vector<GarmentPlacement> garments;

@@ -61,6 +61,12 @@ struct HeldTrialSettings {
   /// grasp_reach_m (false: every particle in reach; the knit cap then hangs with its opening
   /// pinched: 18/50 instead of 22/50 overall under the last-frame rule).
   bool grasp_touched_layer = true;
+  /// The simulated fingers' span: a closing hand takes cloth within grasp_reach_m of the segment
+  /// from its tool point (the fingertips) this far back towards the palm. 7 cm = d_grasp: the
+  /// boundary grasp puts the fingertips 7 cm past the rim so that thumb (inside) and forefinger
+  /// (outside) straddle the wall from the rim to their tips; 0 = the tool point alone, which
+  /// misses a wall that curves away from the approach line within those 7 cm.
+  double finger_span_m = 0.07;
   /// The Kinect (the workcell's: across the table, facing the robot, 45° down).
   double camera_azimuth_deg = 0, camera_elevation_deg = 45, camera_distance_m = 1.1;
   Eigen::Vector3d camera_target{0.0, 0.0, 0.0};
@@ -139,7 +145,8 @@ struct HeldTrial {
   std::string boundary_failure;  ///< no_segment, unreachable, missed, far_from_rim, dropped
   detect::BoundaryGrasp boundary;
   double grasp_rim_distance_m = -1;  ///< rest-shape distance of the pinched particles to the rim
-  double grasp_nearest_m = -1;       ///< nearest particle to the pinch point when it closed
+  double grasp_nearest_m =
+      -1;  ///< nearest particle to the pinch (its fingers' span) when it closed
   bool success = false;
   double sim_s = 0;
   std::vector<std::string> events;
