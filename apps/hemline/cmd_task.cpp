@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -59,6 +60,8 @@ void add_task(CLI::App& app) {
     std::vector<double> hold;
     double reach = 0.03;
     double finger_span = -1;
+    bool no_reach_check = false;
+    std::optional<std::string> cloth_contact;
     double length_tolerance = 0.5;
     int close_gaps = -1;
     double jump_factor = -1;
@@ -101,6 +104,12 @@ void add_task(CLI::App& app) {
   cmd->add_option("--finger-span", o->finger_span,
                   "... of the segment from the fingertips this far back towards the palm (m; "
                   "default: the trial's 0.07; 0 = the fingertips alone)");
+  cmd->add_flag("--no-reach-check", o->no_reach_check,
+                "Boundary grasp: the lowest-E segment even if the arm cannot reach it (the "
+                "thesis's rule; default: the lowest-E reachable one)");
+  cmd->add_option("--cloth-contact", o->cloth_contact,
+                  "Regex of the robot's collision primitives that push the cloth, e.g. "
+                  "'^[lr]h_(rf|lf)_' (ring and little fingers); '' = none; default: the trial's");
   cmd->add_option("--hold", o->hold, "Post-grasp hand position x y z (m; y mirrored for the right)")
       ->expected(3);
   cmd->add_option("--camera", o->cam_azimuth,
@@ -126,6 +135,8 @@ void add_task(CLI::App& app) {
       st.average_frames = o->average;
       st.grasp_reach_m = o->reach;
       if (o->finger_span >= 0) st.finger_span_m = o->finger_span;
+      if (o->no_reach_check) st.boundary_reach_check = false;
+      if (o->cloth_contact) st.cloth_contact = *o->cloth_contact;
       st.held.length_tolerance = o->length_tolerance;
       if (o->close_gaps >= 0) st.held.close_gaps_px = o->close_gaps;
       if (o->jump_factor >= 0) st.held.edges.jump_factor = o->jump_factor;

@@ -205,7 +205,9 @@ BoundaryGraspPlanner::BoundaryGraspPlanner(Hand hand, const Eigen::Vector3d& rob
           "BoundaryGraspPlanner: the robot and camera points must be finite");
 }
 
-BoundaryGrasp BoundaryGraspPlanner::update(const std::vector<Eigen::Vector3d>& boundary) {
+BoundaryGrasp BoundaryGraspPlanner::update(
+    const std::vector<Eigen::Vector3d>& boundary,
+    const std::function<bool(const BoundaryGrasp&)>& feasible) {
   const std::string who = "BoundaryGraspPlanner::update";
   require(boundary.size() >= 3, who, ": needs at least 3 boundary points (got ", boundary.size(),
           ")");
@@ -238,8 +240,7 @@ BoundaryGrasp BoundaryGraspPlanner::update(const std::vector<Eigen::Vector3d>& b
 
   // Eqs. 4.16–4.19 for every start n; l is the step count whose length is closest to L.
   const Eigen::Vector3d v_orient = hand_ == Hand::Left ? up : Eigen::Vector3d(-up);
-  BoundarySegment best;
-  best.E = std::numeric_limits<double>::infinity();
+  std::vector<BoundarySegment> segments;
   for (int n = 0; n < N; ++n) {
     double acc = 0;
     int l = 0;
@@ -262,15 +263,17 @@ BoundaryGrasp BoundaryGraspPlanner::update(const std::vector<Eigen::Vector3d>& b
     s.E_orient = (a - b).dot(v_orient) / chord;
     s.E = options_.alpha_curv * s.E_curv + options_.alpha_dist * s.E_dist +
           options_.alpha_orient * s.E_orient;
-    if (s.E < best.E) best = s;
+    segments.push_back(s);
   }
-  if (best.first < 0) {
+  if (segments.empty()) {
     g.message = "no boundary segment of the requested length";
     return g;
   }
-  g.segment = best;
-  const Eigen::Vector3d a_pt = p[best.first], b_pt = p[best.last];
-  previous_ = std::pair{a_pt, b_pt};
+  // Lowest E first (ties: the lower start index, as a single pass would pick).
+  std::stable_sort(segments.begin(), segments.end(),
+                   [](const BoundarySegment& x, const BoundarySegment& y) { return x.E < y.E; });
+  // Eq. 4.18's reference for the next frame: the segment chosen (below), else the lowest-E one.
+  previous_ = std::pair{p[segments.front().first], p[segments.front().last]};
 
   OrganizedCloud cloud(N, 1);
   for (int i = 0; i < N; ++i) cloud.xyz()[i] = p[i].cast<float>();
@@ -281,6 +284,7 @@ BoundaryGrasp BoundaryGraspPlanner::update(const std::vector<Eigen::Vector3d>& b
   po.seed = options_.seed;
   const vision::PlaneFit fit = vision::fit_plane_ransac(cloud, po);
   if (!fit.found) {
+    g.segment = segments.front();
     g.message = "no plane fits the boundary points";
     return g;
   }
@@ -296,6 +300,7 @@ BoundaryGrasp BoundaryGraspPlanner::update(const std::vector<Eigen::Vector3d>& b
       h -= h.dot(up) * up;
     }
     if (h.norm() < 1e-9) {
+      g.segment = segments.front();
       g.message =
           "the boundary is horizontal and the camera straight above it: no approach direction";
       return g;
@@ -303,22 +308,37 @@ BoundaryGrasp BoundaryGraspPlanner::update(const std::vector<Eigen::Vector3d>& b
     a = std::cos(lim) * h.normalized() + std::sin(lim) * (elev > 0 ? 1.0 : -1.0) * up;
     g.approach_limited = true;
   }
-  const Eigen::Vector3d n_pl = fit.plane.normal.normalized();
-  const Eigen::Vector3d a_star = a_pt - fit.plane.signed_distance(a_pt) * n_pl;
-  const Eigen::Vector3d b_star = b_pt - fit.plane.signed_distance(b_pt) * n_pl;
-  Eigen::Vector3d o = hand_ == Hand::Left ? a_star - b_star : b_star - a_star;
-  o -= o.dot(a) * a;
-  if (o.norm() < 1e-9) {
-    g.message = "the segment runs along the approach vector";
-    return g;
-  }
-  g.found = true;
   g.approach = a;
-  g.orientation = o.normalized();
-  g.pre_grasp_position = 0.5 * (a_pt + b_pt);
-  g.position = g.pre_grasp_position + options_.grasp_distance_m * a;
-  g.pre_grasp = grasp_pose(g.pre_grasp_position, a, g.orientation);
-  g.grasp = grasp_pose(g.position, a, g.orientation);
+  const Eigen::Vector3d n_pl = fit.plane.normal.normalized();
+  for (const BoundarySegment& s : segments) {
+    g.segment = s;
+    const Eigen::Vector3d a_pt = p[s.first], b_pt = p[s.last];
+    const Eigen::Vector3d a_star = a_pt - fit.plane.signed_distance(a_pt) * n_pl;
+    const Eigen::Vector3d b_star = b_pt - fit.plane.signed_distance(b_pt) * n_pl;
+    Eigen::Vector3d o = hand_ == Hand::Left ? a_star - b_star : b_star - a_star;
+    o -= o.dot(a) * a;
+    if (o.norm() < 1e-9) {
+      g.message = "the segment runs along the approach vector";
+      if (!feasible) break;
+      ++g.rejected;
+      continue;
+    }
+    g.orientation = o.normalized();
+    g.pre_grasp_position = 0.5 * (a_pt + b_pt);
+    g.position = g.pre_grasp_position + options_.grasp_distance_m * a;
+    g.pre_grasp = grasp_pose(g.pre_grasp_position, a, g.orientation);
+    g.grasp = grasp_pose(g.position, a, g.orientation);
+    if (!feasible || feasible(g)) {
+      g.found = true;
+      g.message.clear();
+      previous_ = std::pair{a_pt, b_pt};
+      return g;
+    }
+    ++g.rejected;
+  }
+  g.segment = segments.front();
+  if (!feasible) return g;  // the best segment runs along the approach (message set)
+  g.message = "no feasible segment (" + std::to_string(g.rejected) + " rejected)";
   return g;
 }
 
@@ -351,6 +371,7 @@ std::string to_json(const BoundaryGrasp& g) {
   if (!g.message.empty()) j["message"] = g.message;
   j["hand"] = to_string(g.hand);
   j["frames"] = g.frames;
+  j["rejected_segments"] = g.rejected;
   if (g.segment.first >= 0)
     j["segment"] = {{"first", g.segment.first},       {"last", g.segment.last},
                     {"length_m", g.segment.length_m}, {"E", g.segment.E},

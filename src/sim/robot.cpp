@@ -120,6 +120,12 @@ void SimRobot::set_joint_state(const JointState& q) {
   q_ = next;
 }
 
+bool SimRobot::reachable(Hand hand, const Eigen::Isometry3d& X) const {
+  require(X.matrix().allFinite(), "SimRobot::reachable: the ", to_string(hand),
+          " hand's pose is not finite");
+  return model_.solve_ik(tool_link(hand), X, q_, {}, base_).reached;
+}
+
 filter::IkResult SimRobot::place_hand(Hand hand, const Eigen::Isometry3d& X) {
   const filter::IkResult r = model_.solve_ik(tool_link(hand), X, q_, {}, base_);
   if (r.reached) {

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -207,6 +208,11 @@ void SceneDescription::validate() const {
   require(grip_force > 0 && grasp_reach > 0, source, ": grip_force and grasp_reach must be > 0");
   require(std::isfinite(finger_span) && finger_span >= 0, source, ": finger_span = ", finger_span,
           " must be >= 0");
+  try {
+    (void)std::regex(cloth_contact);
+  } catch (const std::regex_error& e) {
+    fail(source, ": robot.cloth_contact '", cloth_contact, "' is not a valid regex: ", e.what());
+  }
   require(candy.count >= 0 && candy.count <= 500 && candy.radius > 0, source,
           ": candy count must be in 0..500 and radius > 0");
   require(jitter_position >= 0 && jitter_yaw_deg >= 0, source, ": jitter must be >= 0");
@@ -290,7 +296,7 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
     } else {
       check_keys(r,
                  {"urdf", "base", "yaw_deg", "joints", "grip_force", "grasp_reach",
-                  "grasp_touched_layer", "finger_span"},
+                  "grasp_touched_layer", "finger_span", "cloth_contact"},
                  w);
       if (r.contains("urdf")) s.urdf = resolve_scene_path(get_string(r, "urdf", w), base_dir);
       if (r.contains("base") || r.contains("yaw_deg")) {
@@ -311,6 +317,7 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
       s.grip_force = number_or(r, "grip_force", s.grip_force, w);
       s.grasp_reach = number_or(r, "grasp_reach", s.grasp_reach, w);
       s.finger_span = number_or(r, "finger_span", s.finger_span, w);
+      if (r.contains("cloth_contact")) s.cloth_contact = get_string(r, "cloth_contact", w);
       if (r.contains("grasp_touched_layer")) {
         require(r.at("grasp_touched_layer").is_boolean(), w,
                 ": 'grasp_touched_layer' must be true or false");

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <regex>
 
 #include "hemline/core/error.hpp"
 
@@ -17,7 +18,15 @@ int side(Hand h) {
   return h == Hand::Left ? 0 : 1;
 }
 
-// A robot collision primitive as a renderable shape (half-spaces have no surface to draw).
+void append(RenderMesh& into, const TriangleMesh& m) {
+  const int base = static_cast<int>(into.vertices.size());
+  for (const auto& v : m.vertices) into.vertices.push_back(v.cast<float>());
+  for (const auto& t : m.triangles)
+    into.triangles.emplace_back(t + Eigen::Vector3i::Constant(base));
+}
+
+}  // namespace
+
 std::optional<Shape> primitive_shape(const filter::Primitive& p) {
   const Eigen::Isometry3d& X = p.X_world_primitive;
   const Eigen::Vector3d z = X.linear().col(2);
@@ -40,15 +49,6 @@ std::optional<Shape> primitive_shape(const filter::Primitive& p) {
   }
   return std::nullopt;
 }
-
-void append(RenderMesh& into, const TriangleMesh& m) {
-  const int base = static_cast<int>(into.vertices.size());
-  for (const auto& v : m.vertices) into.vertices.push_back(v.cast<float>());
-  for (const auto& t : m.triangles)
-    into.triangles.emplace_back(t + Eigen::Vector3i::Constant(base));
-}
-
-}  // namespace
 
 Workcell::Workcell(SceneDescription scene, std::uint64_t seed) : scene_(std::move(scene)) {
   scene_.validate();
@@ -117,6 +117,25 @@ void Workcell::reset(std::uint64_t seed) {
       }
     }
   }
+  // The robot primitives that touch the cloth.
+  contact_links_.clear();
+  contact_pose_.clear();
+  contact_collider0_ = static_cast<int>(colliders_.size());
+  std::vector<Shape> contact_shapes;
+  if (robot_ && !scene_.cloth_contact.empty()) {
+    const std::regex re(scene_.cloth_contact);
+    const auto prims = robot_->collision_primitives();
+    for (std::size_t k = 0; k < prims.size(); ++k) {
+      if (!std::regex_search(prims[k].description, re)) continue;
+      const auto shape = primitive_shape(prims[k]);
+      if (!shape) continue;
+      contact_links_.push_back(k);
+      contact_pose_.push_back(prims[k].X_world_primitive);
+      contact_shapes.push_back(*shape);
+    }
+    require(!contact_links_.empty(), scene_.source, ": robot.cloth_contact '", scene_.cloth_contact,
+            "' matches no collision primitive of the robot");
+  }
   // Garments, spread flat on the table.
   garments_.clear();
   for (std::size_t gi = 0; gi < scene_.garments.size(); ++gi) {
@@ -149,6 +168,7 @@ void Workcell::reset(std::uint64_t seed) {
     co.self_collision_distance = self_collision_distance_for(st.garment.mesh);
     st.cloth = std::make_unique<Cloth>(st.garment.mesh, p.material, co);
     for (const auto& s : colliders_) st.cloth->add_collider(s);
+    for (const auto& s : contact_shapes) st.cloth->add_collider(s);
     garments_.push_back(std::move(st));
   }
   // Candy, dropped from its region.
@@ -237,6 +257,21 @@ void Workcell::update_grasps() {
   }
 }
 
+void Workcell::move_contact_links() {
+  if (contact_links_.empty()) return;
+  const auto prims = robot_->collision_primitives();
+  for (std::size_t k = 0; k < contact_links_.size(); ++k) {
+    const Eigen::Isometry3d& X = prims[contact_links_[k]].X_world_primitive;
+    // This step's rigid motion of the primitive; the cloth spreads it over its substeps.
+    Eigen::Isometry3d T = X * contact_pose_[k].inverse();
+    if (!T.isApprox(Eigen::Isometry3d::Identity(), 1e-12)) {
+      T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
+      for (auto& g : garments_) g.cloth->move_collider(contact_collider0_ + static_cast<int>(k), T);
+    }
+    contact_pose_[k] = X;
+  }
+}
+
 void Workcell::step_candy(double h) {
   const int n = static_cast<int>(candy_x_.size());
   if (n == 0) return;
@@ -286,6 +321,7 @@ void Workcell::step(double dt) {
   while (left > 1e-12) {
     const double h = std::min(left, kControlStep);
     if (robot_) robot_->advance(h);
+    move_contact_links();
     update_grasps();
     for (auto& g : garments_) g.cloth->step(h);
     step_candy(h);

@@ -169,6 +169,7 @@ sim::SceneDescription held_trial_scene(const HeldTrialSettings& s) {
   sc.grasp_reach = s.grasp_reach_m;
   sc.grasp_touched_layer = s.grasp_touched_layer;
   sc.finger_span = s.finger_span_m;
+  sc.cloth_contact = s.cloth_contact;
   sc.kinect_azimuth_deg = s.camera_azimuth_deg;
   sc.kinect_elevation_deg = s.camera_elevation_deg;
   sc.kinect_distance = s.camera_distance_m;
@@ -330,7 +331,15 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     const bool ok = last.status == detect::HeldStatus::Ok;
     if (ok) {
       ++t.frames_ok;
-      t.boundary = planner.update(last.abcm_points);
+      auto reachable = [&](const detect::BoundaryGrasp& g) {
+        Eigen::Isometry3d before = g.pre_grasp;
+        before.translation() -= s.boundary_standoff_m * g.approach;
+        const sim::SimRobot& robot = w.robot();
+        return robot.reachable(h2, before) && robot.reachable(h2, g.pre_grasp) &&
+               robot.reachable(h2, g.grasp);
+      };
+      t.boundary = s.boundary_reach_check ? planner.update(last.abcm_points, reachable)
+                                          : planner.update(last.abcm_points);
     }
     const int frame = k - (s.average_frames - 1);
     if (ok || (frame == s.detect_frames - 1 && t.frames_ok == 0)) {

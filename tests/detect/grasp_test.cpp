@@ -226,6 +226,44 @@ TEST(BoundaryGrasp, StabilityTermPrefersThePreviousSegment) {
   EXPECT_NEAR(f2.segment.E_dist, 0.01 / 0.05, 1e-6);
 }
 
+TEST(BoundaryGrasp, FeasibilityPassesOverSegmentsInOrderOfE) {
+  // The left hand's best segment lies at y > 0 (previous test); a feasibility test that accepts
+  // only y < 0 (say, what the arm reaches) gets the lowest-E segment there. Oracle: every
+  // segment's E and y, recorded by a test that accepts none.
+  const Eigen::Vector3d c(0, 0, 0.4), view(1.0, 0, 1.0), robot(-0.6, 0, 0.5);
+  const auto rim = circle(c, view - c, 0.5 / (2 * kPi), 100);
+  std::vector<std::pair<double, double>> all;  // (E, y)
+  BoundaryGraspPlanner none(Hand::Left, robot, view);
+  const BoundaryGrasp g0 = none.update(rim, [&](const BoundaryGrasp& g) {
+    all.emplace_back(g.segment.E, g.pre_grasp_position.y());
+    return false;
+  });
+  EXPECT_FALSE(g0.found);
+  EXPECT_NE(g0.message.find("no feasible segment (100 rejected)"), std::string::npos) << g0.message;
+  ASSERT_EQ(all.size(), 100U);
+  EXPECT_TRUE(std::is_sorted(all.begin(), all.end(),
+                             [](const auto& a, const auto& b) { return a.first < b.first; }));
+  // The first accepted one in that order (ties keep the boundary's order).
+  const auto first =
+      std::find_if(all.begin(), all.end(), [](const auto& e) { return e.second < 0; });
+  ASSERT_NE(first, all.end());
+  const double best_right = first->first;
+  const int before = static_cast<int>(first - all.begin());
+  BoundaryGraspPlanner planner(Hand::Left, robot, view);
+  const BoundaryGrasp g =
+      planner.update(rim, [](const BoundaryGrasp& s) { return s.pre_grasp_position.y() < 0; });
+  ASSERT_TRUE(g.found) << g.message;
+  EXPECT_LT(g.pre_grasp_position.y(), 0);
+  EXPECT_DOUBLE_EQ(g.segment.E, best_right);
+  EXPECT_EQ(g.rejected, before);
+  EXPECT_GT(g.rejected, 10);
+  // Without a test: the unconstrained best, nothing rejected.
+  BoundaryGraspPlanner free(Hand::Left, robot, view);
+  const BoundaryGrasp f = free.update(rim);
+  EXPECT_EQ(f.rejected, 0);
+  EXPECT_DOUBLE_EQ(f.segment.E, all.front().first);
+}
+
 TEST(BoundaryGrasp, ShortBoundaryAndBadInput) {
   BoundaryGraspPlanner planner(Hand::Right, {-1, 0, 0}, {1, 0, 0});
   const BoundaryGrasp g = planner.update(circle({0, 0, 0.3}, {1, 0, 0}, 0.005, 10));

@@ -76,12 +76,20 @@ TEST(Workcell, UnreachableGoalsAreRefusedAndTheArmStaysPut) {
       r.move_hand(Hand::Left, grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0}), 1.0);
   EXPECT_FALSE(m.accepted);
   EXPECT_NE(m.message.find("cannot reach"), std::string::npos) << m.message;
+  // reachable() is the same test, and moves nothing.
+  EXPECT_FALSE(r.reachable(Hand::Left, grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0})));
+  const Eigen::Isometry3d near =
+      grasp_pose(r.hand_pose(Hand::Left).translation() + Eigen::Vector3d(0.05, 0, -0.05),
+                 {0, 0, -1}, {1, 0, 0});
+  EXPECT_TRUE(r.reachable(Hand::Left, near));
+  EXPECT_EQ(r.joint_state(), before);
   EXPECT_FALSE(r.hand_moving(Hand::Left));
   w.step(0.2);
   EXPECT_EQ(r.joint_state(), before);
   Eigen::Isometry3d nan_pose = Eigen::Isometry3d::Identity();
   nan_pose.translation().x() = NAN;
   EXPECT_THROW(r.move_hand(Hand::Left, nan_pose, 1.0), InvalidArgument);
+  EXPECT_THROW(r.reachable(Hand::Left, nan_pose), InvalidArgument);
   EXPECT_THROW(r.move_hand(Hand::Left, r.hand_pose(Hand::Left), 0.0), InvalidArgument);
   EXPECT_THROW(w.step(-1), InvalidArgument);
   EXPECT_THROW(w.garment("sock"), InvalidArgument);
@@ -115,6 +123,45 @@ TEST(Workcell, MotionsAreStraightAndPosturesMoveTheFingers) {
     EXPECT_GE(r.joint_state().at(j.name), j.lower - 1e-9) << j.name;
     EXPECT_LE(r.joint_state().at(j.name), j.upper + 1e-9) << j.name;
   }
+}
+
+// robot.cloth_contact: the named primitives push the cloth out of their volume; other links
+// pass through it. The right hand, fingers down, is lowered onto the knit cap lying on the table.
+TEST(Workcell, ContactLinksPushTheClothAside) {
+  auto deepest = [](bool contact) {
+    SceneDescription sc = default_scene();
+    sc.cloth_contact = contact ? "^rh_" : "";
+    Workcell w(sc, 0);
+    w.step(1.0);  // the cap settles
+    const Eigen::Vector3d c = w.garment_point(w.garments().front().name);
+    SimRobot& r = w.robot();
+    r.set_posture(Hand::Right, HandPosture::PostGrasp);  // fingers stretched
+    EXPECT_TRUE(
+        r.move_hand(Hand::Right, grasp_pose({c.x(), c.y(), 0.12}, {0, 0, -1}, {1, 0, 0}), 0.5)
+            .accepted);
+    w.settle_motions();
+    EXPECT_TRUE(
+        r.move_hand(Hand::Right, grasp_pose({c.x(), c.y(), 0.015}, {0, 0, -1}, {1, 0, 0}), 1.0)
+            .accepted);
+    w.settle_motions();
+    w.step(0.1);
+    double depth = 0;  // deepest penetration of a particle into a hand primitive (m)
+    for (const auto& p : r.collision_primitives()) {
+      if (p.description.rfind("rh_", 0) != 0) continue;
+      const auto shape = primitive_shape(p);
+      if (!shape) continue;
+      for (const auto& x : w.garments().front().cloth->positions())
+        depth = std::max(depth, -closest_surface_point(*shape, x).distance);
+    }
+    return depth;
+  };
+  EXPECT_GT(deepest(false), 0.005);  // the fingers go through the cap
+  EXPECT_LT(deepest(true), 0.002);   // the cap is pushed aside (within the solver's slack)
+  SceneDescription sc = default_scene();
+  sc.cloth_contact = "^no_such_link";
+  EXPECT_INVALID(Workcell(sc, 0), "matches no collision primitive");
+  EXPECT_INVALID(parse_scene(R"({"robot": {"cloth_contact": "(("}})", "s.json"), "cloth_contact");
+  EXPECT_INVALID(parse_scene(R"({"robot": {"cloth_contact": 3}})", "s.json"), "cloth_contact");
 }
 
 // The issue's recording: the knit cap picked up from the table by one hand, loaded back.

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -116,6 +117,8 @@ struct BoundaryGrasp {
   Eigen::Isometry3d pre_grasp = Eigen::Isometry3d::Identity(),
                     grasp = Eigen::Isometry3d::Identity();
   int frames = 0;  ///< frames seen so far
+  /// Segments with a lower E that the feasibility test (e.g. the arm's reach) rejected.
+  int rejected = 0;
 };
 
 /// The boundary grasp over consecutive frames (eq. 4.18 compares the segment's end points with
@@ -135,9 +138,12 @@ class BoundaryGraspPlanner {
                        const BoundaryGraspOptions& options = {});
   /// One frame's boundary (world, either orientation; made clockwise as seen from the robot
   /// point). found = false if the boundary is shorter than L or no plane fits. Returns the
-  /// grasp for this frame (the latest is the one to execute).
+  /// grasp for this frame (the latest is the one to execute). `feasible` (optional), e.g. "the
+  /// arm reaches the pre-grasp and grasp poses": the segment is the lowest-E one whose grasp it
+  /// accepts (`rejected` counts those passed over; none accepted: found = false).
   /// @throws InvalidArgument for fewer than 3 or non-finite points.
-  BoundaryGrasp update(const std::vector<Eigen::Vector3d>& boundary);
+  BoundaryGrasp update(const std::vector<Eigen::Vector3d>& boundary,
+                       const std::function<bool(const BoundaryGrasp&)>& feasible = {});
   void reset() {
     previous_.reset();
     frames_ = 0;

@@ -52,6 +52,9 @@ class SimRobot final : public Robot {
   /// Moves the arm to a hand pose at once (IK with restarts). Returns the IK outcome; on failure
   /// the arm stays.
   filter::IkResult place_hand(Hand hand, const Eigen::Isometry3d& X_world_hand);
+  /// Whether inverse kinematics from the current joint state reaches the hand pose within the
+  /// joint limits (the test move_hand() makes before it accepts a goal); nothing moves.
+  bool reachable(Hand hand, const Eigen::Isometry3d& X_world_hand) const;
 
   const filter::RobotModel& model() const { return model_; }
   const Eigen::Isometry3d& base() const { return base_; }

@@ -7,7 +7,7 @@
 //               "noise": true},
 //    "robot": {"urdf": "data/robot/bimanual.urdf", "base": [-0.62, 0, -0.2], "yaw_deg": 0,
 //              "joints": {...}, "grip_force": 10, "grasp_reach": 0.015,
-//              "grasp_touched_layer": false, "finger_span": 0} | false,
+//              "grasp_touched_layer": false, "finger_span": 0, "cloth_contact": ""} | false,
 //    "objects": [{"name": "head", "type": "ellipsoid", "center": [..], "radii": [..]},
 //                {"name": "scan", "type": "mesh", "file": "head.obj", "position": [..],
 //                 "scale": 1, "yaw_deg": 0},
@@ -90,6 +90,9 @@ struct SceneDescription {
   /// The fingers' span (m): a closing hand takes cloth within grasp_reach of the segment from its
   /// tool point (the fingertips) back towards the palm by this much; 0 = the tool point alone
   double finger_span = 0.0;
+  /// ECMAScript regex of the robot's collision primitive names (URDF collision names, e.g.
+  /// "lh_rf_2_c0") that collide with the garments; empty = none (the links pass through cloth)
+  std::string cloth_contact;
   std::vector<SceneObject> objects;
   CandySettings candy;
   std::vector<GarmentPlacement> garments;

@@ -6,7 +6,10 @@
 // grasp_reach; holding force limited by grip_force) and the held particles follow the hand, the
 // garments step (colliders: table, floor, objects), the candy steps (spheres against the
 // colliders and each other). The robot's links do not collide with the cloth or the candy (only
-// grasps couple them) — a documented simplification.
+// grasps couple them) — a documented simplification — except the collision primitives named by
+// the scene's robot.cloth_contact regex (e.g. the ring and little fingers that push a held
+// garment round, thesis 4.3.1): those are kinematic colliders of every garment, moved with the
+// arm and the fingers every control step.
 //
 // Ground-truth object ids: 1 table, 2 floor, 3 robot, then the objects, "candy", then the
 // garments in scene order (object_names()).
@@ -30,6 +33,10 @@ struct GarmentState {
   Texture texture;
   std::vector<std::uint32_t> part_ids;  ///< per particle: opening index + 1, or 0
 };
+
+/// A robot collision primitive as a shape (the robot's render mesh, its cloth colliders);
+/// nullopt for half-spaces (no surface).
+std::optional<Shape> primitive_shape(const filter::Primitive& p);
 
 class Workcell {
  public:
@@ -79,6 +86,7 @@ class Workcell {
   void build_static();
   void step_candy(double h);
   void update_grasps();
+  void move_contact_links();
   SceneDescription scene_;
   std::unique_ptr<VirtualKinect> kinect_;
   std::unique_ptr<SimRobot> robot_;
@@ -91,6 +99,12 @@ class Workcell {
   RenderScene static_meshes_;  ///< table, floor, objects (posed once)
   std::array<std::vector<HeldGrasp>, 2> held_;
   std::array<bool, 2> holding_{false, false};
+  /// The robot primitives that collide with the garments (indices into
+  /// collision_primitives()), their poses at the last control step, and their collider index
+  /// in every garment's cloth (the same in each: added after the static colliders).
+  std::vector<std::size_t> contact_links_;
+  std::vector<Eigen::Isometry3d> contact_pose_;
+  int contact_collider0_ = 0;
   double time_ = 0;
 };
 

@@ -67,6 +67,9 @@ struct HeldTrialSettings {
   /// (outside) straddle the wall from the rim to their tips; 0 = the tool point alone, which
   /// misses a wall that curves away from the approach line within those 7 cm.
   double finger_span_m = 0.07;
+  /// The robot's collision primitives that push the cloth (the scene's robot.cloth_contact
+  /// regex); empty = none.
+  std::string cloth_contact;
   /// The Kinect (the workcell's: across the table, facing the robot, 45° down).
   double camera_azimuth_deg = 0, camera_elevation_deg = 45, camera_distance_m = 1.1;
   Eigen::Vector3d camera_target{0.0, 0.0, 0.0};
@@ -85,6 +88,10 @@ struct HeldTrialSettings {
   int average_frames = 4;  ///< each detection runs on the motion-aware mean of this many frames
   detect::BoundaryGraspOptions boundary;
   double boundary_standoff_m = 0.03;  ///< the other hand comes to the pre-grasp from this far back
+  /// The planner passes over boundary segments whose stand-off, pre-grasp or grasp pose the
+  /// other arm cannot reach (IK within the joint limits), taking the lowest-E reachable one;
+  /// false: the lowest-E segment, reachable or not (the thesis's rule).
+  bool boundary_reach_check = true;
   double rim_tolerance_m = 0.03;
   /// A failed detection of a rim hanging this flat (√(λ₂/λ₁) of its 3-D points below this) is
   /// classed "collapsed_…": the opening hung closed, a slit (the thesis's "not visible" case).
