@@ -61,6 +61,7 @@ void add_task(CLI::App& app) {
     double reach = 0.03;
     double finger_span = -1;
     bool no_reach_check = false;
+    int retries = -1;
     std::optional<std::string> cloth_contact;
     double length_tolerance = 0.5;
     int close_gaps = -1;
@@ -104,6 +105,10 @@ void add_task(CLI::App& app) {
   cmd->add_option("--finger-span", o->finger_span,
                   "... of the segment from the fingertips this far back towards the palm (m; "
                   "default: the trial's 0.07; 0 = the fingertips alone)");
+  cmd->add_option("--retries", o->retries,
+                  "Looks again from a hold turned by ±45°, ±90°, … while no frame found an "
+                  "opening, up to this many times (0 = one look, the thesis's protocol; default: "
+                  "the trial's)");
   cmd->add_flag("--no-reach-check", o->no_reach_check,
                 "Boundary grasp: the lowest-E segment even if the arm cannot reach it (the "
                 "thesis's rule; default: the lowest-E reachable one)");
@@ -136,6 +141,7 @@ void add_task(CLI::App& app) {
       st.grasp_reach_m = o->reach;
       if (o->finger_span >= 0) st.finger_span_m = o->finger_span;
       if (o->no_reach_check) st.boundary_reach_check = false;
+      if (o->retries >= 0) st.detect_retries = o->retries;
       if (o->cloth_contact) st.cloth_contact = *o->cloth_contact;
       st.held.length_tolerance = o->length_tolerance;
       if (o->close_gaps >= 0) st.held.close_gaps_px = o->close_gaps;

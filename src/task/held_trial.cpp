@@ -104,6 +104,10 @@ void HeldTrialSettings::validate() const {
   require(std::isfinite(grasp_reach_m) && grasp_reach_m > 0, who, ": grasp reach must be > 0");
   require(std::isfinite(finger_span_m) && finger_span_m >= 0, who, ": finger span ", finger_span_m,
           " must be >= 0");
+  require(detect_retries >= 0 && detect_retries <= 8, who, ": detect retries ", detect_retries,
+          " must lie in [0, 8]");
+  require(std::isfinite(retry_turn_deg) && std::abs(retry_turn_deg) <= 90, who, ": retry turn ",
+          retry_turn_deg, " must lie in [-90, 90] degrees");
   require(std::isfinite(boundary_standoff_m) && boundary_standoff_m >= 0, who,
           ": boundary stand-off must be >= 0");
   require(std::isfinite(depth_window_m) && depth_window_m >= 0, who, ": depth window must be >= 0");
@@ -294,11 +298,31 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   std::optional<sim::KinectCapture> used_cap;
   vision::DepthAverager avg(s.average_frames);
   BinaryImage robot_px;
-  for (int k = 0; k < s.average_frames - 1 + s.detect_frames; ++k) {
+  // A look that found no opening in any frame is followed by another from a turned hold
+  // (re-presentation): the holding hand turns about the vertical by ±retry_turn_deg, ±2·… in
+  // turn, settles, and the detection starts over (averaging, the planner's previous segment).
+  const int frames_per_look = s.average_frames - 1 + s.detect_frames;
+  for (int k = 0; k < frames_per_look * (s.detect_retries + 1); ++k) {
+    if (k > 0 && k % frames_per_look == 0) {
+      if (t.frames_ok > 0) break;
+      const int look = k / frames_per_look;
+      const double angle =
+          (look % 2 == 1 ? 1.0 : -1.0) * ((look + 1) / 2) * s.retry_turn_deg * kPi / 180;
+      Eigen::Isometry3d turned = post;
+      turned.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()) * post.linear();
+      if (!r.move(h1, turned, 1.5, "re-presentation")) {  // a turn it cannot make: the next
+        k += frames_per_look - 1;
+        continue;
+      }
+      w.step(s.hold_settle_s);
+      avg.reset();
+      planner.reset();
+      t.looks = look + 1;
+    }
     w.step(kFramePeriod);
     w.capture(splitmix64(seed + 1000 + static_cast<std::uint64_t>(k)), cap);
     avg.add(cap.frame.depth);
-    if (k < s.average_frames - 1) continue;
+    if (k % frames_per_look < s.average_frames - 1) continue;
     const Eigen::Vector3d hand = w.robot().hand_pose(h1).translation();
     const Eigen::Vector2d uv = cam.project_world(hand);
     if (s.depth_window_m > 0)
@@ -341,7 +365,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
       t.boundary = s.boundary_reach_check ? planner.update(last.abcm_points, reachable)
                                           : planner.update(last.abcm_points);
     }
-    const int frame = k - (s.average_frames - 1);
+    const int frame = k % frames_per_look - (s.average_frames - 1);
     if (ok || (frame == s.detect_frames - 1 && t.frames_ok == 0)) {
       used = last;
       used_rim = r.truth_rim();
@@ -462,6 +486,7 @@ std::string to_json(const HeldTrial& t) {
   j["detection"] = {{"ok", t.detected},
                     {"failure", t.detection_failure},
                     {"frames_ok", t.frames_ok},
+                    {"looks", t.looks},
                     {"frame", t.detection_frame},
                     {"rim_visible", t.rim_visible},
                     {"rim_openness", t.rim_openness},

@@ -69,6 +69,14 @@ TEST(HeldTrial, DeterministicAndScoredAgainstTheTruth) {
   EXPECT_EQ(c.detection_failure, "no_match");
   EXPECT_FALSE(c.success);
   EXPECT_FALSE(c.capture.has_value());  // not kept unless asked
+  EXPECT_EQ(c.looks, 1);
+  // Re-presentation: with nothing to find, every look is taken (the hold turned +45°, −45°).
+  s.detect_retries = 2;
+  const HeldTrial d = run_held_trial(s, 1);
+  EXPECT_EQ(d.looks, 3);
+  EXPECT_EQ(d.frames_ok, 0);
+  EXPECT_EQ(d.detection_failure, "no_match");
+  EXPECT_EQ(nlohmann::json::parse(to_json(d))["detection"]["looks"].get<int>(), 3);
 }
 
 TEST(HeldTrial, TShirtLikeGarmentIsAChildsShirtWithinReach) {
@@ -107,6 +115,12 @@ TEST(HeldTrial, BadSettings) {
   s = {};
   s.finger_span_m = -0.01;
   EXPECT_INVALID(run_held_trial(s, 1), "finger span");
+  s = {};
+  s.detect_retries = 9;
+  EXPECT_INVALID(run_held_trial(s, 1), "detect retries 9");
+  s = {};
+  s.retry_turn_deg = 100;
+  EXPECT_INVALID(run_held_trial(s, 1), "retry turn");
   s = {};
   s.face_turn_deg = 120;
   EXPECT_INVALID(run_held_trial(s, 1), "face turn");

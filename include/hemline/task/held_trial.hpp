@@ -86,6 +86,11 @@ struct HeldTrialSettings {
   double depth_window_m = 0.35;  ///< … and depth up to the hand's + this (0 = no limit)
   int detect_frames = 4;         ///< frames the detector and the boundary grasp planner see
   int average_frames = 4;  ///< each detection runs on the motion-aware mean of this many frames
+  /// Looks after the first when a look's frames found no opening: the holding hand turns the
+  /// garment about the vertical (by +retry_turn_deg, −retry_turn_deg, +2·…, …) and the robot
+  /// looks again (a re-presentation; 0 = one look, the thesis's protocol).
+  int detect_retries = 0;
+  double retry_turn_deg = 45;
   detect::BoundaryGraspOptions boundary;
   double boundary_standoff_m = 0.03;  ///< the other hand comes to the pre-grasp from this far back
   /// The planner passes over boundary segments whose stand-off, pre-grasp or grasp pose the
@@ -134,6 +139,7 @@ struct HeldTrial {
   /// camera saw its plane nearly edge-on (rim_facing < edge_on_facing)
   std::string detection_failure;
   int frames_ok = 0;  ///< frames with a detection (status ok)
+  int looks = 1;      ///< looks taken (1 + the re-presentations)
   /// The frame (0 … detect_frames − 1) whose detection is the trial's: the latest with status
   /// ok, else the last
   int detection_frame = 0;
