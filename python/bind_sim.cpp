@@ -122,6 +122,17 @@ void bind_sim(py::module_& m) {
           py::arg("orientation") = Eigen::Vector3d(1, 0, 0), py::arg("duration") = 1.0,
           "Start a straight-line hand motion; returns (accepted, message)")
       .def(
+          "move_hand_free",
+          [](sim::Workcell& w, const std::string& hand, const Eigen::Vector3d& p,
+             const Eigen::Vector3d& approach, const Eigen::Vector3d& orientation, double dur) {
+            const MotionResult r = w.robot().move_hand_free(
+                parse_hand(hand), grasp_pose(p, approach, orientation), dur);
+            return py::make_tuple(r.accepted, r.message);
+          },
+          py::arg("hand"), py::arg("position"), py::arg("approach") = Eigen::Vector3d(0, 0, -1),
+          py::arg("orientation") = Eigen::Vector3d(1, 0, 0), py::arg("duration") = 1.0,
+          "Start a joint-space (free-space) hand motion; returns (accepted, message)")
+      .def(
           "hand_moving",
           [](const sim::Workcell& w, const std::string& hand) {
             return w.robot().hand_moving(parse_hand(hand));

@@ -61,6 +61,7 @@ void add_task(CLI::App& app) {
     double reach = 0.03;
     double finger_span = -1;
     bool no_reach_check = false;
+    bool straight_approach = false;
     int retries = -1;
     std::optional<std::string> cloth_contact;
     double length_tolerance = 0.5;
@@ -109,6 +110,9 @@ void add_task(CLI::App& app) {
                   "Looks again from a hold turned by ±45°, ±90°, … while no frame found an "
                   "opening, up to this many times (0 = one look, the thesis's protocol; default: "
                   "the trial's)");
+  cmd->add_flag("--straight-approach", o->straight_approach,
+                "Boundary grasp: the free hand goes to the stand-off on a straight line (default: "
+                "a joint-space move; the last 10 cm are straight either way)");
   cmd->add_flag("--no-reach-check", o->no_reach_check,
                 "Boundary grasp: the lowest-E segment even if the arm cannot reach it (the "
                 "thesis's rule; default: the lowest-E reachable one)");
@@ -141,6 +145,7 @@ void add_task(CLI::App& app) {
       st.grasp_reach_m = o->reach;
       if (o->finger_span >= 0) st.finger_span_m = o->finger_span;
       if (o->no_reach_check) st.boundary_reach_check = false;
+      if (o->straight_approach) st.free_approach = false;
       if (o->retries >= 0) st.detect_retries = o->retries;
       if (o->cloth_contact) st.cloth_contact = *o->cloth_contact;
       st.held.length_tolerance = o->length_tolerance;

@@ -63,6 +63,12 @@ def test_workcell_kinect_robot_and_ground_truth():
     assert accepted, message
     w.settle_motions()
     assert np.allclose(w.hand_pose("left")[:3, 3], rim + [0, 0, 0.1], atol=1e-3)
+    # A free-space move ends at the goal too (its path is not a straight line).
+    accepted, message = w.move_hand_free("left", rim + np.array([0.05, 0.05, 0.15]), duration=0.5)
+    assert accepted, message
+    w.settle_motions()
+    assert np.allclose(w.hand_pose("left")[:3, 3], rim + [0.05, 0.05, 0.15], atol=1e-3)
+    assert not w.move_hand_free("left", [3.0, 0.0, 0.0])[0]
     with pytest.raises(hemline.InvalidArgument, match="allowed: left, right"):
         w.set_posture("middle", "grasp")
 

@@ -67,7 +67,19 @@ MotionResult SimRobot::move_hand(Hand hand, const Eigen::Isometry3d& X, double d
   const filter::IkResult r = model_.solve_ik(tool_link(hand), X, q_, {}, base_);
   if (!r.reached) return {false, r.message};
   Motion& m = motion_[side(hand)];
-  m = Motion{true, hand_pose(hand), X, duration_s, 0.0, ""};
+  m = Motion{true, false, hand_pose(hand), X, {}, {}, duration_s, 0.0, ""};
+  return {true, ""};
+}
+
+MotionResult SimRobot::move_hand_free(Hand hand, const Eigen::Isometry3d& X, double duration_s) {
+  require(std::isfinite(duration_s) && duration_s > 0, "move_hand_free: duration ", duration_s,
+          " s must be > 0");
+  require(X.matrix().allFinite(), "move_hand_free: the ", to_string(hand),
+          " hand's target pose is not finite");
+  const filter::IkResult r = model_.solve_ik(tool_link(hand), X, q_, {}, base_);
+  if (!r.reached) return {false, r.message};
+  Motion& m = motion_[side(hand)];
+  m = Motion{true, true, hand_pose(hand), X, q_, r.q, duration_s, 0.0, ""};
   return {true, ""};
 }
 
@@ -101,6 +113,15 @@ void SimRobot::advance(double dt) {
     if (!m.active) continue;
     m.elapsed = std::min(m.duration, m.elapsed + dt);
     const double s = m.elapsed / m.duration, smooth = s * s * (3 - 2 * s);
+    if (m.joint_space) {
+      // Only this arm's joints differ between q_from and q_to (the IK changed its chain).
+      for (const auto& [name, to] : m.q_to) {
+        const double from = m.q_from.at(name);
+        if (to != from) q_[name] = from + smooth * (to - from);
+      }
+      if (m.elapsed >= m.duration) m.active = false;
+      continue;
+    }
     const filter::IkResult r =
         model_.solve_ik(tool_link(h), interpolate(m.from, m.to, smooth), q_, local, base_);
     if (!r.reached) {

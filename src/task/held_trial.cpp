@@ -65,8 +65,11 @@ struct Runner {
     return false;
   }
   // Moves and waits; false (event recorded) if refused or stopped early.
-  bool move(Hand h, const Eigen::Isometry3d& X, double duration, const std::string& what) {
-    const MotionResult r = w.robot().move_hand(h, X, duration);
+  /// free: a joint-space move (move_hand_free), else the straight line.
+  bool move(Hand h, const Eigen::Isometry3d& X, double duration, const std::string& what,
+            bool free = false) {
+    const MotionResult r =
+        free ? w.robot().move_hand_free(h, X, duration) : w.robot().move_hand(h, X, duration);
     if (!r.accepted) {
       t.events.push_back(what + ": refused (" + r.message + ")");
       return false;
@@ -435,7 +438,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   Eigen::Isometry3d before = bg.pre_grasp;
   before.translation() -= s.boundary_standoff_m * bg.approach;
   r.posture(h2, HandPosture::PreGrasp, 0.1);
-  if (!r.move(h2, before, 2.5, "boundary approach") ||
+  if (!r.move(h2, before, 2.5, "boundary approach", s.free_approach) ||
       !r.move(h2, bg.pre_grasp, 0.8, "boundary pre-grasp") ||
       !r.move(h2, bg.grasp, 1.0, "boundary grasp")) {
     t.boundary_failure = "unreachable";

@@ -125,6 +125,36 @@ TEST(Workcell, MotionsAreStraightAndPosturesMoveTheFingers) {
   }
 }
 
+TEST(Workcell, FreeMovesInterpolateTheJointsToAnIkSolution) {
+  Workcell w(default_scene(), 0);
+  SimRobot& r = w.robot();
+  const JointState q0 = r.joint_state();
+  const Eigen::Isometry3d goal =
+      grasp_pose(r.hand_pose(Hand::Left).translation() + Eigen::Vector3d(0.2, -0.1, -0.1),
+                 {0, 0, -1}, {0, 1, 0});
+  ASSERT_TRUE(r.move_hand_free(Hand::Left, goal, 1.0).accepted);
+  w.step(0.5);  // half way in time = half way in every joint (smoothstep(½) = ½)
+  const JointState mid = r.joint_state();
+  w.settle_motions();
+  const JointState q1 = r.joint_state();
+  EXPECT_TRUE(r.motion_error(Hand::Left).empty());
+  EXPECT_LT((r.hand_pose(Hand::Left).translation() - goal.translation()).norm(), 1e-3);
+  EXPECT_LT(Eigen::AngleAxisd(r.hand_pose(Hand::Left).linear().transpose() * goal.linear()).angle(),
+            1e-2);
+  int moved = 0;
+  for (const auto& [name, a] : q0) {
+    EXPECT_NEAR(mid.at(name), 0.5 * (a + q1.at(name)), 1e-9) << name;
+    moved += std::abs(q1.at(name) - a) > 1e-6;
+    EXPECT_EQ(name.rfind("rh_", 0) == 0 ? q1.at(name) : a, a) << name;  // the right arm stays
+  }
+  EXPECT_GE(moved, 3);
+  // Refused like move_hand: unreachable, non-finite, non-positive duration.
+  EXPECT_FALSE(
+      r.move_hand_free(Hand::Left, grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0}), 1.0).accepted);
+  EXPECT_EQ(r.joint_state(), q1);
+  EXPECT_THROW(r.move_hand_free(Hand::Left, goal, 0.0), InvalidArgument);
+}
+
 // robot.cloth_contact: the named primitives push the cloth out of their volume; other links
 // pass through it. The right hand, fingers down, is lowered onto the knit cap lying on the table.
 TEST(Workcell, ContactLinksPushTheClothAside) {

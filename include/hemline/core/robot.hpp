@@ -44,6 +44,12 @@ class Robot {
   /// completes while the robot runs. An unreachable goal is refused and the arm stays put.
   virtual MotionResult move_hand(Hand hand, const Eigen::Isometry3d& X_world_hand,
                                  double duration_s) = 0;
+  /// A free-space move of the hand to X_world_hand: the arm's joints interpolated (smooth in
+  /// time) from where they are to an inverse-kinematics solution of the goal, so the tool frame
+  /// does not follow a straight line — for approaches through free space where a straight line
+  /// would cross a joint limit. Refused, the arm staying put, for an unreachable goal.
+  virtual MotionResult move_hand_free(Hand hand, const Eigen::Isometry3d& X_world_hand,
+                                      double duration_s) = 0;
   virtual bool hand_moving(Hand hand) const = 0;
   /// Why the last motion of `hand` stopped early (empty if it did not).
   virtual std::string motion_error(Hand hand) const = 0;

@@ -38,6 +38,8 @@ class SimRobot final : public Robot {
 
   MotionResult move_hand(Hand hand, const Eigen::Isometry3d& X_world_hand,
                          double duration_s) override;
+  MotionResult move_hand_free(Hand hand, const Eigen::Isometry3d& X_world_hand,
+                              double duration_s) override;
   bool hand_moving(Hand hand) const override;
   std::string motion_error(Hand hand) const override;
   void set_posture(Hand hand, HandPosture posture) override;
@@ -66,7 +68,9 @@ class SimRobot final : public Robot {
  private:
   struct Motion {
     bool active = false;
+    bool joint_space = false;  ///< move_hand_free: q_from → q_to; else the straight line
     Eigen::Isometry3d from, to;
+    JointState q_from, q_to;
     double duration = 0, elapsed = 0;
     std::string error;
   };

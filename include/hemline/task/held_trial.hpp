@@ -97,6 +97,10 @@ struct HeldTrialSettings {
   /// other arm cannot reach (IK within the joint limits), taking the lowest-E reachable one;
   /// false: the lowest-E segment, reachable or not (the thesis's rule).
   bool boundary_reach_check = true;
+  /// The free hand's move from its home to the stand-off is a free-space (joint-space) move; the
+  /// last 3 + 7 cm to the pre-grasp and the grasp stay straight lines. false: a straight line
+  /// all the way, which crosses joint limits on the way to poses the arm does reach.
+  bool free_approach = true;
   double rim_tolerance_m = 0.03;
   /// A failed detection of a rim hanging this flat (√(λ₂/λ₁) of its 3-D points below this) is
   /// classed "collapsed_…": the opening hung closed, a slit (the thesis's "not visible" case).
