@@ -59,28 +59,26 @@ void SimRobot::apply_posture(Hand hand) {
   }
 }
 
-MotionResult SimRobot::move_hand(Hand hand, const Eigen::Isometry3d& X, double duration_s) {
-  require(std::isfinite(duration_s) && duration_s > 0, "move_hand: duration ", duration_s,
+MotionResult SimRobot::start_motion(Hand hand, const Eigen::Isometry3d& X, double duration_s,
+                                    bool joint_space, const char* who) {
+  require(std::isfinite(duration_s) && duration_s > 0, who, ": duration ", duration_s,
           " s must be > 0");
-  require(X.matrix().allFinite(), "move_hand: the ", to_string(hand),
+  require(X.matrix().allFinite(), who, ": the ", to_string(hand),
           " hand's target pose is not finite");
   const filter::IkResult r = model_.solve_ik(tool_link(hand), X, q_, {}, base_);
   if (!r.reached) return {false, r.message};
-  Motion& m = motion_[side(hand)];
-  m = Motion{true, false, hand_pose(hand), X, {}, {}, duration_s, 0.0, ""};
+  motion_[side(hand)] = joint_space
+                            ? Motion{true, true, hand_pose(hand), X, q_, r.q, duration_s, 0.0, ""}
+                            : Motion{true, false, hand_pose(hand), X, {}, {}, duration_s, 0.0, ""};
   return {true, ""};
 }
 
+MotionResult SimRobot::move_hand(Hand hand, const Eigen::Isometry3d& X, double duration_s) {
+  return start_motion(hand, X, duration_s, false, "move_hand");
+}
+
 MotionResult SimRobot::move_hand_free(Hand hand, const Eigen::Isometry3d& X, double duration_s) {
-  require(std::isfinite(duration_s) && duration_s > 0, "move_hand_free: duration ", duration_s,
-          " s must be > 0");
-  require(X.matrix().allFinite(), "move_hand_free: the ", to_string(hand),
-          " hand's target pose is not finite");
-  const filter::IkResult r = model_.solve_ik(tool_link(hand), X, q_, {}, base_);
-  if (!r.reached) return {false, r.message};
-  Motion& m = motion_[side(hand)];
-  m = Motion{true, true, hand_pose(hand), X, q_, r.q, duration_s, 0.0, ""};
-  return {true, ""};
+  return start_motion(hand, X, duration_s, true, "move_hand_free");
 }
 
 bool SimRobot::hand_moving(Hand hand) const {

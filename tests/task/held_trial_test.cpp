@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "hemline/core/error.hpp"
@@ -106,33 +107,26 @@ TEST(HeldTrial, SceneCarriesTheGraspAndEdgeSettings) {
 }
 
 TEST(HeldTrial, BadSettings) {
-  HeldTrialSettings s;
-  s.spacing = 0;
-  EXPECT_INVALID(run_held_trial(s, 1), "spacing");
-  s = {};
-  s.hold_position = {0, 0, 0.05};
-  EXPECT_INVALID(run_held_trial(s, 1), "hold position");
-  s = {};
-  s.finger_span_m = -0.01;
-  EXPECT_INVALID(run_held_trial(s, 1), "finger span");
-  s = {};
-  s.detect_retries = 9;
-  EXPECT_INVALID(run_held_trial(s, 1), "detect retries 9");
-  s = {};
-  s.retry_turn_deg = 100;
-  EXPECT_INVALID(run_held_trial(s, 1), "retry turn");
-  s = {};
-  s.face_turn_deg = 120;
-  EXPECT_INVALID(run_held_trial(s, 1), "face turn");
-  s = {};
-  s.opening = "sleeve";
-  EXPECT_INVALID(run_held_trial(s, 1), "no opening 'sleeve'");
-  s = {};
-  s.detect_frames = 0;
-  EXPECT_INVALID(run_held_trial(s, 1), "detection");
-  s = {};
-  s.edge_on_facing = 1.5;
-  EXPECT_INVALID(run_held_trial(s, 1), "edge-on facing 1.5");
+  // Each bad setting alone (on the defaults) is rejected, naming it.
+  const std::vector<std::pair<std::function<void(HeldTrialSettings&)>, std::string>> cases{
+      {[](auto& s) { s.spacing = 0; }, "spacing"},
+      {[](auto& s) {
+         s.hold_position = {0, 0, 0.05};
+       },
+       "hold position"},
+      {[](auto& s) { s.finger_span_m = -0.01; }, "finger span"},
+      {[](auto& s) { s.detect_retries = 9; }, "detect retries 9"},
+      {[](auto& s) { s.retry_turn_deg = 100; }, "retry turn"},
+      {[](auto& s) { s.face_turn_deg = 120; }, "face turn"},
+      {[](auto& s) { s.opening = "sleeve"; }, "no opening 'sleeve'"},
+      {[](auto& s) { s.detect_frames = 0; }, "detection"},
+      {[](auto& s) { s.edge_on_facing = 1.5; }, "edge-on facing 1.5"},
+  };
+  for (const auto& [set, what] : cases) {
+    HeldTrialSettings s;
+    set(s);
+    EXPECT_INVALID(run_held_trial(s, 1), what);
+  }
 }
 
 TEST(HeldTrial, ApproachTowardsTheRobotIsReachableOnlyOverTheRearHalf) {

@@ -75,6 +75,9 @@ class SimRobot final : public Robot {
     std::string error;
   };
   void apply_posture(Hand hand);
+  /// move_hand / move_hand_free: checks, the goal's IK, the motion record.
+  MotionResult start_motion(Hand hand, const Eigen::Isometry3d& X, double duration_s,
+                            bool joint_space, const char* who);
   filter::RobotModel model_;
   Eigen::Isometry3d base_;
   JointState q_;
