@@ -361,9 +361,9 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
       auto reachable = [&](const detect::BoundaryGrasp& g) {
         Eigen::Isometry3d before = g.pre_grasp;
         before.translation() -= s.boundary_standoff_m * g.approach;
-        const sim::SimRobot& robot = w.robot();
-        return robot.reachable(h2, before) && robot.reachable(h2, g.pre_grasp) &&
-               robot.reachable(h2, g.grasp);
+        const sim::SimRobot& arm = w.robot();
+        return arm.reachable(h2, before) && arm.reachable(h2, g.pre_grasp) &&
+               arm.reachable(h2, g.grasp);
       };
       t.boundary = s.boundary_reach_check ? planner.update(last.abcm_points, reachable)
                                           : planner.update(last.abcm_points);
