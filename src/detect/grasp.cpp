@@ -310,34 +310,34 @@ BoundaryGrasp BoundaryGraspPlanner::update(
   }
   g.approach = a;
   const Eigen::Vector3d n_pl = fit.plane.normal.normalized();
-  for (const BoundarySegment& s : segments) {
+  // Without a feasibility test only the lowest-E segment is a candidate (the thesis's rule).
+  const std::size_t candidates = feasible ? segments.size() : 1;
+  for (std::size_t k = 0; k < candidates; ++k) {
+    const BoundarySegment& s = segments[k];
     g.segment = s;
     const Eigen::Vector3d a_pt = p[s.first], b_pt = p[s.last];
     const Eigen::Vector3d a_star = a_pt - fit.plane.signed_distance(a_pt) * n_pl;
     const Eigen::Vector3d b_star = b_pt - fit.plane.signed_distance(b_pt) * n_pl;
     Eigen::Vector3d o = hand_ == Hand::Left ? a_star - b_star : b_star - a_star;
     o -= o.dot(a) * a;
-    if (o.norm() < 1e-9) {
+    if (o.norm() >= 1e-9) {
+      g.orientation = o.normalized();
+      g.pre_grasp_position = 0.5 * (a_pt + b_pt);
+      g.position = g.pre_grasp_position + options_.grasp_distance_m * a;
+      g.pre_grasp = grasp_pose(g.pre_grasp_position, a, g.orientation);
+      g.grasp = grasp_pose(g.position, a, g.orientation);
+      if (!feasible || feasible(g)) {
+        g.found = true;
+        previous_ = std::pair{a_pt, b_pt};
+        return g;
+      }
+    } else if (!feasible) {
       g.message = "the segment runs along the approach vector";
-      if (!feasible) break;
-      ++g.rejected;
-      continue;
-    }
-    g.orientation = o.normalized();
-    g.pre_grasp_position = 0.5 * (a_pt + b_pt);
-    g.position = g.pre_grasp_position + options_.grasp_distance_m * a;
-    g.pre_grasp = grasp_pose(g.pre_grasp_position, a, g.orientation);
-    g.grasp = grasp_pose(g.position, a, g.orientation);
-    if (!feasible || feasible(g)) {
-      g.found = true;
-      g.message.clear();
-      previous_ = std::pair{a_pt, b_pt};
       return g;
     }
     ++g.rejected;
   }
   g.segment = segments.front();
-  if (!feasible) return g;  // the best segment runs along the approach (message set)
   g.message = "no feasible segment (" + std::to_string(g.rejected) + " rejected)";
   return g;
 }

@@ -1,6 +1,7 @@
 #include "hemline/sim/robot.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "hemline/core/error.hpp"
 
@@ -67,9 +68,12 @@ MotionResult SimRobot::start_motion(Hand hand, const Eigen::Isometry3d& X, doubl
           " hand's target pose is not finite");
   const filter::IkResult r = model_.solve_ik(tool_link(hand), X, q_, {}, base_);
   if (!r.reached) return {false, r.message};
-  motion_[side(hand)] = joint_space
-                            ? Motion{true, true, hand_pose(hand), X, q_, r.q, duration_s, 0.0, ""}
-                            : Motion{true, false, hand_pose(hand), X, {}, {}, duration_s, 0.0, ""};
+  Motion m{true, joint_space, hand_pose(hand), X, {}, {}, duration_s, 0.0, ""};
+  if (joint_space) {
+    m.q_from = q_;
+    m.q_to = r.q;
+  }
+  motion_[side(hand)] = std::move(m);
   return {true, ""};
 }
 
