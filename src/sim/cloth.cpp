@@ -1,5 +1,9 @@
 #include "hemline/sim/cloth.hpp"
 
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
 #include <functional>
 
 #include <cmath>
@@ -83,6 +87,36 @@ double Cloth::dihedral(const Vector3d& x0, const Vector3d& x1, const Vector3d& x
   return theta;
 }
 
+namespace {
+
+// Reorders constraints by a greedy colouring of the particles they share: within a colour no two
+// touch the same particle, so consecutive projections of the Gauss–Seidel sweep are independent
+// and the processor overlaps them instead of waiting on the previous one's square root and
+// division. Colours keep the constraints' original order inside them (mesh-local memory access).
+template <class T, class Particles>
+void order_by_colour(std::vector<T>& items, std::size_t n, Particles particles) {
+  std::vector<std::uint64_t> used(n, 0);  // colours taken at each particle, one bit each
+  std::vector<int> colour(items.size());
+  int colours = 0;
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    std::uint64_t taken = 0;
+    for (const int v : particles(items[k])) taken |= used[v];
+    // A full word (64 colours, only at very high valence) shares the last colour.
+    const int c = ~taken ? std::countr_zero(~taken) : 63;
+    colour[k] = c;
+    colours = std::max(colours, c + 1);
+    for (const int v : particles(items[k])) used[v] |= std::uint64_t{1} << c;
+  }
+  std::vector<int> start(colours + 1, 0);
+  for (const int c : colour) ++start[c + 1];
+  for (int c = 0; c < colours; ++c) start[c + 1] += start[c];
+  std::vector<T> sorted(items.size());
+  for (std::size_t k = 0; k < items.size(); ++k) sorted[start[colour[k]]++] = items[k];
+  items = std::move(sorted);
+}
+
+}  // namespace
+
 Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const ClothOptions& options)
     : rest_(mesh), mat_(material), opt_(options) {
   validate(material);
@@ -160,6 +194,10 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
     }
     hinges_.push_back(h);
   }
+  order_by_colour(edges_, n, [](const Edge& e) { return std::array<int, 2>{e.a, e.b}; });
+  order_by_colour(hinges_, n, [](const Hinge& h) {
+    return std::array<int, 4>{h.v[0], h.v[1], h.v[2], h.v[3]};
+  });
 }
 
 int Cloth::add_collider(const Shape& shape) {
@@ -588,50 +626,80 @@ void Cloth::build_self_collision_pairs(double radius) {
   const double cell = 2 * radius;
   auto cell_coord = [&](double v) { return static_cast<int>(std::floor(v / cell)); };
   auto side = [&](double v, int c) { return v / cell - c < 0.5 ? -1 : 1; };
-  // Counting sort of the particles by cell hash.
+  // Counting sort of the particles by cell hash; a cell's entries ascend in particle index.
   cell_start_.assign(table + 1, 0);
   cell_of_.resize(n);
+  cell_coord_.resize(n);
   for (int i = 0; i < n; ++i) {
-    cell_of_[i] = cell_hash(cell_coord(x_[i].x()), cell_coord(x_[i].y()), cell_coord(x_[i].z()));
+    const Eigen::Vector3i q(cell_coord(x_[i].x()), cell_coord(x_[i].y()), cell_coord(x_[i].z()));
+    cell_coord_[i] = q;
+    cell_of_[i] = cell_hash(q.x(), q.y(), q.z());
     ++cell_start_[cell_of_[i] + 1];
   }
   for (int c = 0; c < table; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_entries_.resize(n);
   cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) cell_entries_[cell_fill_[cell_of_[i]]++] = i;
+  // The candidates' positions in cell order, so that a cell is read contiguously.
+  cell_x_.resize(n);
+  for (int k = 0; k < n; ++k) cell_x_[k] = x_[cell_entries_[k]];
   sc_pairs_.clear();
+  const int* entries = cell_entries_.data();
   for (int i = 0; i < n; ++i) {
-    const int cx = cell_coord(x_[i].x()), cy = cell_coord(x_[i].y()), cz = cell_coord(x_[i].z());
-    const int sx = side(x_[i].x(), cx), sy = side(x_[i].y(), cy), sz = side(x_[i].z(), cz);
+    const Eigen::Vector3i& q = cell_coord_[i];
+    const Vector3d xi = x_[i];
+    const int sx = side(xi.x(), q.x()), sy = side(xi.y(), q.y()), sz = side(xi.z(), q.z());
+    const std::size_t first_pair = sc_pairs_.size();
     int seen[8], nseen = 0;
     for (int dx = 0; dx <= 1; ++dx)
       for (int dy = 0; dy <= 1; ++dy)
         for (int dz = 0; dz <= 1; ++dz) {
-          const int c = cell_hash(cx + dx * sx, cy + dy * sy, cz + dz * sz);
+          const int c = cell_hash(q.x() + dx * sx, q.y() + dy * sy, q.z() + dz * sz);
           bool dup = false;
           for (int k = 0; k < nseen; ++k) dup = dup || seen[k] == c;
           if (dup) continue;
           seen[nseen++] = c;
-          for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-            const int j = cell_entries_[k];
-            if (j <= i || (x_[i] - x_[j]).squaredNorm() >= r2) continue;
+          // Each pair once, from its lower index: the cell's entries after i.
+          const int* last = entries + cell_start_[c + 1];
+          for (const int* e = std::upper_bound(entries + cell_start_[c], last, i); e != last; ++e) {
+            if ((xi - cell_x_[e - entries]).squaredNorm() >= r2) continue;
+            const int j = *e;
             // Pairs that are this close in the rest shape are neighbours, not a collision.
             if ((rest_.vertices[i] - rest_.vertices[j]).squaredNorm() < 1.0201 * d * d) continue;
             sc_pairs_.emplace_back(i, j);  // pinned pairs too: they may be released later
           }
         }
+    // Pairs in (i, j) order whatever the cells were: the projections then do not depend on when
+    // the list was built, only on which pairs are within reach.
+    // (A merge of at most 8 ascending runs of a few pairs: insertion sort.)
+    for (std::size_t a = first_pair + 1; a < sc_pairs_.size(); ++a)
+      for (std::size_t b = a; b > first_pair && sc_pairs_[b].second < sc_pairs_[b - 1].second; --b)
+        std::swap(sc_pairs_[b], sc_pairs_[b - 1]);
   }
   sc_x0_ = x_;
 }
 
 void Cloth::self_collide() {
   const double d = opt_.self_collision_distance, d2 = d * d;
-  const double skin = 2.0 * d;
-  // Rebuild the pair list when some particle moved more than skin / 2 since the last build: two
-  // particles then approached by at most skin, so every pair now within d was within d + skin.
+  const double skin = d;  // measured: 0.75–2 d cost the same; d keeps the list short
+  // Rebuild the pair list when two particles may have approached by more than the skin since the
+  // last build: |Δxᵢ − Δxⱼ| ≤ |Δxᵢ − c| + |Δxⱼ − c| for any c (here the mean displacement, so
+  // that the garment moving as a whole does not count), bounded by the two largest such terms.
   bool rebuild = sc_x0_.size() != x_.size();
-  for (std::size_t i = 0; i < x_.size() && !rebuild; ++i)
-    rebuild = (x_[i] - sc_x0_[i]).squaredNorm() > 0.25 * skin * skin;
+  if (!rebuild) {
+    Vector3d c = Vector3d::Zero();
+    for (std::size_t i = 0; i < x_.size(); ++i) c += x_[i] - sc_x0_[i];
+    c /= static_cast<double>(x_.size());
+    double m1 = 0, m2 = 0;  // the two largest squared distances
+    for (std::size_t i = 0; i < x_.size(); ++i) {
+      const double q = (x_[i] - sc_x0_[i] - c).squaredNorm();
+      if (q > m2) {
+        m2 = std::min(q, m1);
+        m1 = std::max(q, m1);
+      }
+    }
+    rebuild = std::sqrt(m1) + std::sqrt(m2) > skin;
+  }
   if (rebuild) build_self_collision_pairs(d + skin);
   for (const auto& [i, j] : sc_pairs_) {
     const Vector3d delta = x_[i] - x_[j];

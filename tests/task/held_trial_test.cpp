@@ -23,11 +23,11 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   EXPECT_TRUE(t.v1_towards_opening);
   EXPECT_TRUE(t.initial.found);
   EXPECT_GT(t.initial.width_v1_end, t.initial.width_other_end);
-  // Detection: the cycle is the rim (both mean distances within 3 cm). Three of the four frames
-  // find it, the last does not: the trial's detection is the latest that did (frame 2).
+  // Detection: the cycle is the rim (both mean distances within 3 cm). All four frames find it:
+  // the trial's detection is the latest that did (frame 3).
   EXPECT_TRUE(t.detected) << t.detection_failure;
-  EXPECT_EQ(t.frames_ok, 3);
-  EXPECT_EQ(t.detection_frame, 2);
+  EXPECT_EQ(t.frames_ok, 4);
+  EXPECT_EQ(t.detection_frame, 3);
   EXPECT_GT(t.rim_visible, 0.8);
   // Seen at a grazing angle (the rim's plane ~15° off the camera ray) and still found: the inside
   // of the cap shows as a depth jump.

@@ -203,6 +203,8 @@ class Cloth {
   std::vector<int> grasped_by_;  ///< grasp id per particle, −1 if free
   // Self-collision spatial hash (reused).
   std::vector<int> cell_start_, cell_entries_, cell_of_, cell_fill_;
+  std::vector<Eigen::Vector3i> cell_coord_;
+  std::vector<Eigen::Vector3d> cell_x_;  // positions in cell order
   // Verlet list: the non-neighbour pairs within d + skin at the last build, and the positions
   // then; rebuilt when a particle has moved more than skin / 2 since (so no pair within d is
   // missed).
