@@ -228,50 +228,69 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
   const float cos_start_f = static_cast<float>(cos_start), cos_max_f = static_cast<float>(cos_max);
   const double z_noise_max = nz.max_range + 0.4;
   const int zrows = static_cast<int>(by_z_.size()) - 2;
+  // Per row in three sweeps (the same arithmetic as one): which pixel each measurement sees,
+  // its noisy depth, then quantisation and the cloud. Split, each pixel's chain of dependent
+  // operations is short, and the processor overlaps many pixels of a sweep.
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
   for (int v = 0; v < H; ++v) {
+    thread_local std::vector<std::int32_t> seen;  // the pixel measured, −1: none
+    thread_local std::vector<std::uint64_t> draw;
+    thread_local std::vector<double> zrow;
+    seen.resize(W);
+    draw.resize(W);
+    zrow.resize(W);
+    const std::size_t row = static_cast<std::size_t>(v) * W;
     for (int u = 0; u < W; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * W + u;
-      double z = std::numeric_limits<double>::quiet_NaN();
-      if (std::isfinite(depth[i])) {
-        // One 64-bit draw per pixel, split into four 16-bit uniforms: lateral u and v, dropout,
-        // axial.
-        const std::uint64_t h = splitmix64(seed ^ (i * 0x9e3779b97f4a7c15ULL));
-        std::size_t j = i;  // the pixel whose surface this measurement sees
-        bool ok = true;
-        if (jitter) {
-          const float sl = by_cos_lateral_[round_to_int(incidence[i] * kCos)];
-          const int su = u + round_to_int(sl * gauss(static_cast<std::uint32_t>(h & 0xffffU)));
-          const int sv =
-              v + round_to_int(sl * gauss(static_cast<std::uint32_t>((h >> 16) & 0xffffU)));
-          ok = su >= 0 && sv >= 0 && su < W && sv < H;
-          j = static_cast<std::size_t>(sv) * W + su;
-          ok = ok && std::isfinite(depth[j]);
-        }
-        if (ok && !shadow[j]) {
-          const float c = incidence[j];
-          double zz = depth[j];
-          ok = c >= cos_max_f;
-          if (ok && jitter) {
-            const int kc = round_to_int(c * kCos);
-            if (dropout && c < cos_start_f)
-              ok = static_cast<double>((h >> 32) & 0xffffU) * (1.0 / 65536) >= by_cos_dropout_[kc];
-            if (ok && zz < z_noise_max) {
-              const double x = zz * (1 / kZStep);
-              const int k = std::min(static_cast<int>(x), zrows);
-              const double t = x - k;
-              const ZRow& r0 = by_z_[k];
-              const ZRow& r1 = by_z_[k + 1];
-              double sd = r0.base + t * (r1.base - r0.base) +
-                          (r0.grazing + t * (r1.grazing - r0.grazing)) * by_cos_grazing_[kc];
-              if (nz.quantise)
-                sd = std::sqrt(std::max(0.0, sd * sd - (r0.q2 + t * (r1.q2 - r0.q2))));
-              zz += sd * gauss(static_cast<std::uint32_t>(h >> 48));
-            }
-          }
-          if (ok && zz >= nz.min_range && zz <= nz.max_range) z = zz;
-        }
+      const std::size_t i = row + u;
+      seen[u] = -1;
+      if (!std::isfinite(depth[i])) continue;
+      // One 64-bit draw per pixel, split into four 16-bit uniforms: lateral u and v, dropout,
+      // axial.
+      const std::uint64_t h = splitmix64(seed ^ (i * 0x9e3779b97f4a7c15ULL));
+      draw[u] = h;
+      std::size_t j = i;  // the pixel whose surface this measurement sees
+      if (jitter) {
+        const float sl = by_cos_lateral_[round_to_int(incidence[i] * kCos)];
+        const int su = u + round_to_int(sl * gauss(static_cast<std::uint32_t>(h & 0xffffU)));
+        const int sv =
+            v + round_to_int(sl * gauss(static_cast<std::uint32_t>((h >> 16) & 0xffffU)));
+        if (su < 0 || sv < 0 || su >= W || sv >= H) continue;
+        j = static_cast<std::size_t>(sv) * W + su;
+        if (!std::isfinite(depth[j])) continue;
       }
+      if (!shadow[j]) seen[u] = static_cast<std::int32_t>(j);
+    }
+    for (int u = 0; u < W; ++u) {
+      double z = std::numeric_limits<double>::quiet_NaN();
+      if (seen[u] >= 0) {
+        const std::size_t j = static_cast<std::size_t>(seen[u]);
+        const std::uint64_t h = draw[u];
+        const float c = incidence[j];
+        double zz = depth[j];
+        bool ok = c >= cos_max_f;
+        if (ok && jitter) {
+          const int kc = round_to_int(c * kCos);
+          if (dropout && c < cos_start_f)
+            ok = static_cast<double>((h >> 32) & 0xffffU) * (1.0 / 65536) >= by_cos_dropout_[kc];
+          if (ok && zz < z_noise_max) {
+            const double x = zz * (1 / kZStep);
+            const int k = std::min(static_cast<int>(x), zrows);
+            const double t = x - k;
+            const ZRow& r0 = by_z_[k];
+            const ZRow& r1 = by_z_[k + 1];
+            double sd = r0.base + t * (r1.base - r0.base) +
+                        (r0.grazing + t * (r1.grazing - r0.grazing)) * by_cos_grazing_[kc];
+            if (nz.quantise) sd = std::sqrt(std::max(0.0, sd * sd - (r0.q2 + t * (r1.q2 - r0.q2))));
+            zz += sd * gauss(static_cast<std::uint32_t>(h >> 48));
+          }
+        }
+        if (ok && zz >= nz.min_range && zz <= nz.max_range) z = zz;
+      }
+      zrow[u] = z;
+    }
+    for (int u = 0; u < W; ++u) {
+      const std::size_t i = row + u;
+      double z = zrow[u];
       // KinectDepthModel::metres_to_raw / raw_to_metres, inlined.
       std::uint16_t raw = dm.invalid_raw;
       if (z > 0) {

@@ -150,15 +150,6 @@ std::vector<std::vector<Vec3f>> to_camera(const RenderScene& scene, const Camera
 }
 
 template <class T>
-void reset(Image<T>& im, int w, int h, const T& fill) {
-  if (im.width() == w && im.height() == h) {
-    std::fill(im.pixels().begin(), im.pixels().end(), fill);
-  } else {
-    im = Image<T>(w, h, fill);
-  }
-}
-
-template <class T>
 void resize(Image<T>& im, int w, int h, const T& fill) {
   if (im.width() != w || im.height() != h) im = Image<T>(w, h, fill);
 }
@@ -172,8 +163,10 @@ const ZBuffer& zbuffer(const RenderScene& scene, const std::vector<std::vector<V
   zb.width = K.width;
   zb.height = K.height;
   const std::size_t n = static_cast<std::size_t>(K.width) * K.height;
-  zb.z.assign(n, 0.0F);  // inverse depth; 0 = infinitely far
-  zb.id.assign(n, kNoHit);
+  // Sized here, cleared by each band just before it rasterises its rows (in parallel, and the
+  // rows are then in cache).
+  zb.z.resize(n);
+  zb.id.resize(n);
   // Each triangle's normalised image-row range, once (NaN range = touches the near plane, so
   // every band clips it); bands of rows are then rasterised in parallel, several per thread so
   // that bands with more geometry do not leave a thread idle.
@@ -207,6 +200,11 @@ const ZBuffer& zbuffer(const RenderScene& scene, const std::vector<std::vector<V
     // Rows of this band in normalised image coordinates, for a cheap culling test.
     const float yn0 = static_cast<float>((r.row0 - 1 - K.cy) / K.fy),
                 yn1 = static_cast<float>((r.row1 - K.cy) / K.fy);
+    const std::size_t first = static_cast<std::size_t>(r.row0) * K.width,
+                      last = static_cast<std::size_t>(r.row1) * K.width;
+    std::fill(zb.z.begin() + first, zb.z.begin() + last,
+              0.0F);  // inverse depth; 0 = infinitely far
+    std::fill(zb.id.begin() + first, zb.id.begin() + last, kNoHit);
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       const auto& v = cam[m];
       const auto& tris = scene.meshes[m].triangles;
@@ -454,10 +452,12 @@ DepthImage render_depth(const RenderScene& scene, const Camera& camera, int thre
 void render_depth(const RenderScene& scene, const Camera& camera, DepthImage& depth, int threads) {
   scene.validate("render_depth");
   const ZBuffer& zb = zbuffer(scene, to_camera(scene, camera), camera, threads);
-  reset(depth, zb.width, zb.height, std::nanf(""));
+  resize(depth, zb.width, zb.height, 0.0F);
   float* d = depth.data();
-  for (std::size_t i = 0; i < zb.z.size(); ++i)
-    if (zb.id[i] != kNoHit) d[i] = 1.0F / zb.z[i];
+  const float nan = std::nanf("");
+  const int n = static_cast<int>(zb.z.size());
+#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
+  for (int i = 0; i < n; ++i) d[i] = zb.id[i] != kNoHit ? 1.0F / zb.z[i] : nan;
 }
 
 RenderResult render(const RenderScene& scene, const Camera& camera, int threads) {
@@ -489,13 +489,27 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
   std::vector<std::vector<TriFrame>>& frames = frames_scratch;
   frames.resize(scene.meshes.size());
   const int nthreads = resolve_threads(threads);
+  // In chunks of up to 1024 triangles across all meshes, so that many small meshes (candy)
+  // spread over the threads too.
+  struct Chunk {
+    std::size_t mesh, begin, end;
+  };
+  thread_local std::vector<Chunk> chunks_scratch;
+  std::vector<Chunk>& chunks = chunks_scratch;
+  chunks.clear();
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
-    const auto& tris = scene.meshes[m].triangles;
-    auto& fr = frames[m];
-    fr.resize(tris.size());
-    const auto& cv = cam[m];
-#pragma omp parallel for schedule(static) num_threads(nthreads) if (tris.size() > 2048)
-    for (std::size_t t = 0; t < tris.size(); ++t) {
+    const std::size_t nt = scene.meshes[m].triangles.size();
+    frames[m].resize(nt);
+    for (std::size_t t = 0; t < nt; t += 1024) chunks.push_back({m, t, std::min(nt, t + 1024)});
+  }
+  const int nchunks = static_cast<int>(chunks.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads)
+  for (int c = 0; c < nchunks; ++c) {
+    const Chunk& ch = chunks[c];
+    const auto& tris = scene.meshes[ch.mesh].triangles;
+    auto& fr = frames[ch.mesh];
+    const auto& cv = cam[ch.mesh];
+    for (std::size_t t = ch.begin; t < ch.end; ++t) {
       const Eigen::Vector3d p0 = cv[tris[t][0]].cast<double>();
       const Eigen::Vector3d e1 = cv[tris[t][1]].cast<double>() - p0;
       const Eigen::Vector3d e2 = cv[tris[t][2]].cast<double>() - p0;
