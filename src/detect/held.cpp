@@ -242,9 +242,15 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
     double len = 0;
     for (std::size_t k = 0; k + 4 < pts.size(); k += 4) len += (pts[k + 4] - pts[k]).norm();
     if (pts.size() >= 8) len += (pts.front() - pts[(pts.size() - 1) / 4 * 4]).norm();
-    if (o.expected_length_m > 0 && std::abs(len / o.expected_length_m - 1) > o.length_tolerance)
-      continue;
+    HeldDetection::Candidate& cand = out.candidates.emplace_back();
+    cand.length_m = len;
+    for (std::size_t k = 0; k < pts.size(); k += 4)
+      cand.points.push_back(camera.X_world_camera().isometry() * pts[k]);
+    cand.length_ok =
+        o.expected_length_m <= 0 || std::abs(len / o.expected_length_m - 1) <= o.length_tolerance;
+    if (!cand.length_ok) continue;
     const double r = convexity_ratio(px, depth, o.search_radius, o.side_offset, true);
+    cand.convex_ratio = r;
     // The thesis: the best ratio (among cycles of the expected length); with a length weight,
     // cycles that reach the minimal ratio are ranked by ratio − weight · |length / expected − 1|
     // (and before every cycle below it).
@@ -259,6 +265,7 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
       out.cycle_px = px;
       out.convex_ratio = r;
       out.length_m = len;
+      out.selected = static_cast<int>(out.candidates.size()) - 1;
     }
   }
   out.select_ms = ms_since(t);
@@ -331,6 +338,12 @@ std::string to_json(const HeldDetection& h) {
   for (const auto& p : h.cycle_px) cyc.push_back({p.x(), p.y()});
   for (const auto& p : h.boundary) bnd.push_back(detail::json_vec3(p));
   for (const auto& p : h.abcm_points) pts.push_back(detail::json_vec3(p));
+  json cands = json::array();
+  for (const auto& c : h.candidates)
+    cands.push_back(
+        {{"length_m", c.length_m}, {"convex_ratio", c.convex_ratio}, {"length_ok", c.length_ok}});
+  j["candidates"] = cands;
+  j["selected"] = h.selected;
   j["cycle_px"] = cyc;
   j["boundary"] = bnd;
   j["abcm_points"] = pts;

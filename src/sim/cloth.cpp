@@ -645,7 +645,11 @@ void Cloth::build_self_collision_pairs(double radius) {
   for (int k = 0; k < n; ++k) cell_x_[k] = x_[cell_entries_[k]];
   sc_pairs_.clear();
   const int* entries = cell_entries_.data();
+  // Particles are taken in index order and a bucket's entries ascend, so the entries after i in a
+  // bucket start where that bucket's already-taken particles end: one cursor per bucket.
+  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) {
+    ++cell_fill_[cell_of_[i]];  // i itself is taken
     const Eigen::Vector3i& q = cell_coord_[i];
     const Vector3d xi = x_[i];
     const int sx = side(xi.x(), q.x()), sy = side(xi.y(), q.y()), sz = side(xi.z(), q.z());
@@ -661,7 +665,7 @@ void Cloth::build_self_collision_pairs(double radius) {
           seen[nseen++] = c;
           // Each pair once, from its lower index: the cell's entries after i.
           const int* last = entries + cell_start_[c + 1];
-          for (const int* e = std::upper_bound(entries + cell_start_[c], last, i); e != last; ++e) {
+          for (const int* e = entries + cell_fill_[c]; e != last; ++e) {
             if ((xi - cell_x_[e - entries]).squaredNorm() >= r2) continue;
             const int j = *e;
             // Pairs that are this close in the rest shape are neighbours, not a collision.

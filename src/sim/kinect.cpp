@@ -170,7 +170,7 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
   if (out.raw.size() != n) out.raw = RawDepthImage(W, H, 0);
   Frame& f = out.frame;
   if (f.depth.size() != n) f.depth = DepthImage(W, H, nan);
-  f.color = r.color;
+  if (f.color.size() != n || f.color.width() != W) f.color = ColorImage(W, H);  // filled below
   f.camera = camera_;
   f.time_s = time_s;
   if (f.cloud.size() != n || f.cloud.width() != W) f.cloud = OrganizedCloud(W, H);
@@ -191,31 +191,42 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
   const Eigen::Isometry3f X = camera_.X_world_camera().isometry().cast<float>();
   const DepthImage& proj = pd;
 
-  // Pass 1: the projector's shadow on the exact surface.
+  // Pass 1: the projector's shadow on the exact surface; per row in two sweeps (where each
+  // point falls in the projector, then the projector's depths there), as the noise pass below.
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
   for (int v = 0; v < H; ++v) {
+    thread_local std::vector<std::int32_t> pu0, pv0;  // pu0 = INT32_MIN: nothing to test
+    thread_local std::vector<double> pz;
+    pu0.resize(W);
+    pv0.resize(W);
+    pz.resize(W);
+    std::uint8_t* shadow_row = out.shadow.data() + static_cast<std::size_t>(v) * W;
     for (int u = 0; u < W; ++u) {
-      std::uint8_t shadowed = 0;
+      pu0[u] = std::numeric_limits<std::int32_t>::min();
+      shadow_row[u] = 0;
       const float z = r.depth(u, v);
-      if (nz.shadow && std::isfinite(z)) {
-        const Eigen::Vector3d p((u - K.cx) * ifx * z - b, (v - K.cy) * ify * z, z);
-        const double iz = 1 / p.z();
-        const double pu = PK.fx * p.x() * iz + PK.cx, pv = PK.fy * p.y() * iz + PK.cy;
-        bool lit = false;
-        if (p.z() > 0 && pu >= -1 && pv >= -1 && pu < PK.width && pv < PK.height) {
-          const int u0 = floor_to_int(pu), v0 = floor_to_int(pv);
-          // Lit if any of the four projector pixels around the point sees at least as far.
-          for (int dv = 0; dv <= 1 && !lit; ++dv)
-            for (int du = 0; du <= 1 && !lit; ++du) {
-              const int uu = u0 + du, vv = v0 + dv;
-              if (!proj.contains(uu, vv)) continue;
-              const float d = proj(uu, vv);
-              lit = !std::isfinite(d) || p.z() <= d * (1 + nz.shadow_tolerance);
-            }
-        }
-        shadowed = lit ? 0 : 1;
+      if (!nz.shadow || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p((u - K.cx) * ifx * z - b, (v - K.cy) * ify * z, z);
+      const double iz = 1 / p.z();
+      const double pu = PK.fx * p.x() * iz + PK.cx, pv = PK.fy * p.y() * iz + PK.cy;
+      shadow_row[u] = 1;  // unless a projector pixel around it sees at least as far
+      if (p.z() > 0 && pu >= -1 && pv >= -1 && pu < PK.width && pv < PK.height) {
+        pu0[u] = floor_to_int(pu);
+        pv0[u] = floor_to_int(pv);
+        pz[u] = p.z();
       }
-      out.shadow(u, v) = shadowed;
+    }
+    for (int u = 0; u < W; ++u) {
+      if (pu0[u] == std::numeric_limits<std::int32_t>::min()) continue;
+      bool lit = false;
+      for (int dv = 0; dv <= 1 && !lit; ++dv)
+        for (int du = 0; du <= 1 && !lit; ++du) {
+          const int uu = pu0[u] + du, vv = pv0[u] + dv;
+          if (!proj.contains(uu, vv)) continue;
+          const float d = proj(uu, vv);
+          lit = !std::isfinite(d) || pz[u] <= d * (1 + nz.shadow_tolerance);
+        }
+      if (lit) shadow_row[u] = 0;
     }
   }
 
@@ -313,7 +324,7 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
                                                     static_cast<float>((v - K.cy) * ify * z),
                                                     static_cast<float>(z)))
               : Eigen::Vector3f::Constant(nan);
-      f.cloud.rgb()[i] = r.color.data()[i];
+      f.color.data()[i] = f.cloud.rgb()[i] = r.color.data()[i];
       f.cloud.label()[i] = r.object_id.data()[i];
     }
   }

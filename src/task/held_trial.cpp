@@ -135,6 +135,11 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // sweep over 10 knit-cap trials: 40 % detected vs 0–30 % for ±2 px / 0.89, ±4 px).
   s.held.edges.normal_range = 3;
   s.held.edges.threshold = 0.8;
+  // Convex-enough cycles ranked by ratio − |length / expected − 1|, not by ratio alone: a piece of
+  // the rim closed by a fold has a better ratio than the whole rim but about half its length.
+  // Measured on the knit cap's candidates (seeds 1–50 / 51–100): 30 → 32 / 21 → 25 correct
+  // selections, the same for weights 0.5–4.
+  s.held.length_weight = 1.0;
   if (kind == sim::GarmentKind::KnitCap) s.dims = {{"height", 0.30}};
   // The T-shirt-like garment: a child's short-sleeved shirt (the default sweater is an adult's,
   // 1 m round the chest with 55 cm sleeves: larger than the arms' reach over the table).
@@ -397,6 +402,16 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     t.rim_error_m = mean_distance_to_closed_polyline(used.abcm_points, rim);
     t.rim_coverage_m = mean_distance_to_closed_polyline(rim, used.abcm_points);
   }
+  for (const auto& c : used.candidates) {
+    HeldTrial::CandidateScore& sc = t.candidates.emplace_back();
+    sc.length_m = c.length_m;
+    sc.convex_ratio = c.convex_ratio;
+    sc.length_ok = c.length_ok;
+    if (!c.length_ok || c.points.empty()) continue;
+    sc.rim_error_m = mean_distance_to_closed_polyline(c.points, rim);
+    sc.rim_coverage_m = mean_distance_to_closed_polyline(rim, c.points);
+  }
+  t.selected_candidate = used.selected;
   if (keep_frame) {
     t.capture = std::move(used_cap);
     t.detection = used;
@@ -499,6 +514,15 @@ std::string to_json(const HeldTrial& t) {
                     {"detect_ms", t.detect_ms},
                     {"search_complete", t.search_complete},
                     {"message", t.detection_message}};
+  json cands = json::array();
+  for (const auto& c : t.candidates)
+    cands.push_back({{"length_m", c.length_m},
+                     {"convex_ratio", c.convex_ratio},
+                     {"length_ok", c.length_ok},
+                     {"rim_error_m", c.rim_error_m},
+                     {"rim_coverage_m", c.rim_coverage_m}});
+  j["detection"]["candidates"] = cands;
+  j["detection"]["selected_candidate"] = t.selected_candidate;
   j["boundary"] = {{"ok", t.boundary_ok},
                    {"failure", t.boundary_failure},
                    {"grasp_rim_distance_m", t.grasp_rim_distance_m},

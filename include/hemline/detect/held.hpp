@@ -72,6 +72,18 @@ struct HeldDetection {
   /// evenly spaced along it instead.
   std::vector<Eigen::Vector3d> boundary;
   std::vector<Eigen::Vector3d> abcm_points;  ///< abcm_spacing_m apart (world)
+  /// Every cycle that was a candidate (at least min_cycle_px pixels), in the search's order —
+  /// why the selected one won: its 3-D length, convexity ratio, whether the length is within the
+  /// tolerance, and its points (world; the median-filtered depth, every 4th pixel).
+  struct Candidate {
+    double length_m = 0, convex_ratio = 0;
+    bool length_ok = false;
+    std::vector<Eigen::Vector3d> points;
+  };
+  std::vector<Candidate> candidates;
+  /// Index into candidates of the best-ranked one (the cycle above; with NoMatch below the
+  /// minimal ratio); −1: no candidate.
+  int selected = -1;
   double edges_ms = 0, thinning_ms = 0, graph_ms = 0, cycles_ms = 0, select_ms = 0, total_ms = 0;
 };
 

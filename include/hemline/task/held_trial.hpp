@@ -154,7 +154,17 @@ struct HeldTrial {
   double rim_facing = 0;
   double rim_error_m = -1;     ///< mean distance detected points → true rim (detection frame)
   double rim_coverage_m = -1;  ///< mean distance true rim points → detected loop
-  double detect_ms = 0;        ///< median detector time per frame
+  /// The detection frame's candidate cycles scored against the true rim (what a different
+  /// selection rule would have found): detect::HeldDetection::candidates with the two distances
+  /// above computed for each (those of length_ok ones; −1 for the others).
+  struct CandidateScore {
+    double length_m = 0, convex_ratio = 0;
+    bool length_ok = false;
+    double rim_error_m = -1, rim_coverage_m = -1;
+  };
+  std::vector<CandidateScore> candidates;
+  int selected_candidate = -1;  ///< index into candidates (detect::HeldDetection::selected)
+  double detect_ms = 0;         ///< median detector time per frame
   bool search_complete = true;
   std::string detection_message;  ///< the detection frame's detector message (why no match, …)
   // boundary grasp
