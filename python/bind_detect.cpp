@@ -218,9 +218,11 @@ void bind_detect(py::module_& m) {
          int normal_range, double threshold,
          std::optional<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>
              exclude,
-         double jump_factor) {
+         double jump_factor, double length_tolerance, double length_weight) {
         detect::HeldOptions o;
         o.expected_length_m = expected_length;
+        o.length_tolerance = length_tolerance;
+        o.length_weight = length_weight;
         if (roi) o.roi = detect::PixelBox{(*roi)[0], (*roi)[1], (*roi)[2], (*roi)[3]};
         o.max_depth_m = max_depth;
         o.edges.normal_range = normal_range;
@@ -235,9 +237,13 @@ void bind_detect(py::module_& m) {
       py::arg("depth"), py::arg("camera"), py::arg("expected_length") = 0.0,
       py::arg("roi") = py::none(), py::arg("max_depth") = 0.0, py::arg("normal_range") = 2,
       py::arg("threshold") = 0.89, py::arg("exclude") = py::none(), py::arg("jump_factor") = 0.0,
+      py::arg("length_tolerance") = 0.5, py::arg("length_weight") = 0.0,
       "The opening of a held-up garment (thesis 4.3.2) in a metric depth image: roi = (u0, v0, "
-      "u1, v1), max_depth (m, 0 = none), exclude = H x W mask of pixels to ignore. Returns the "
-      "detection as a dict (status, counts, cycle, boundary, abcm_points, timings).");
+      "u1, v1), max_depth (m, 0 = none), exclude = H x W mask of pixels to ignore; cycles within "
+      "length_tolerance of expected_length are candidates, ranked by convexity ratio - "
+      "length_weight * |length / expected - 1| (0 = the best ratio, the thesis). Returns the "
+      "detection as a dict (status, counts, candidates and the selected one, cycle, boundary, "
+      "abcm_points, timings).");
   m.def(
       "initial_grasp",
       [](py::array_t<double, py::array::c_style | py::array::forcecast> points,

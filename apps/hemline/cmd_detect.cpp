@@ -162,7 +162,7 @@ void add_detect(CLI::App& app) {
     struct Opts {
       std::string input, out = "out/detect-held";
       int frame = 0;
-      double length = 0;
+      double length = 0, length_weight = 0, length_tolerance = 0.5;
       std::vector<int> roi;
       int average = 1;
       int normal_range = 2;
@@ -174,6 +174,12 @@ void add_detect(CLI::App& app) {
         ->required();
     cmd->add_option("--frame", o->frame, "Frame index (default 0)");
     cmd->add_option("--length", o->length, "Expected opening circumference (m; 0 = any)");
+    cmd->add_option(
+        "--length-tolerance", o->length_tolerance,
+        "Cycles within this relative tolerance of --length are candidates (default 0.5)");
+    cmd->add_option("--length-weight", o->length_weight,
+                    "Rank convex-enough cycles by ratio - this * |length / expected - 1| (default "
+                    "0 = the best ratio, the thesis)");
     cmd->add_option("--roi", o->roi, "Region of interest u0 v0 u1 v1 (pixels)")->expected(4);
     cmd->add_option("--average", o->average,
                     "Average the depth of this many frames ending at --frame (motion-aware)");
@@ -195,6 +201,8 @@ void add_detect(CLI::App& app) {
       for (int k = o->frame - o->average + 1; k <= o->frame; ++k) avg.add(seq.frame(k).depth);
       detect::HeldOptions opts;
       opts.expected_length_m = o->length;
+      opts.length_tolerance = o->length_tolerance;
+      opts.length_weight = o->length_weight;
       opts.edges.normal_range = o->normal_range;
       opts.edges.threshold = o->threshold;
       opts.edges.jump_factor = o->jump_factor;

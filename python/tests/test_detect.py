@@ -89,6 +89,16 @@ def test_detect_held_on_a_ridge_and_its_options():
     assert d["status"] == "ok"
     assert len(d["abcm_points"]) >= 10
     assert all(abs(p[2] - 0.8) < 0.02 for p in d["abcm_points"])
+    # The candidates say why the selected cycle won.
+    sel = d["candidates"][d["selected"]]
+    assert sel["length_ok"] and sel["convex_ratio"] == d["convex_ratio"]
+    ring = 2 * np.pi * 50 * 0.8 / cam.intrinsics.fx
+    tight = hemline.detect_held(_ridge_depth(), cam, expected_length=2 * ring, length_tolerance=0.2)
+    assert tight["status"] == "no_match" and not any(c["length_ok"] for c in tight["candidates"])
+    assert hemline.detect_held(_ridge_depth(), cam, expected_length=ring,
+                               length_weight=1.0)["status"] == "ok"
+    with pytest.raises(ValueError, match="length weight"):
+        hemline.detect_held(_ridge_depth(), cam, length_weight=-1)
     assert hemline.detect_held(_ridge_depth(), cam, max_depth=0.75)["status"] == "no_cycle"
     mask = np.zeros((240, 320), np.uint8)
     mask[:, :180] = 1

@@ -153,6 +153,48 @@ TEST(DetectHeld, LengthWeightPrefersTheCycleOfTheExpectedLength) {
   EXPECT_INVALID(detect_held(d, cam(), o), "length weight");
 }
 
+TEST(DetectHeld, CandidatesRecordWhyTheSelectedCycleWon) {
+  // Two convex ridges (radius 50 px and 32 px, 0.8 m away); the expected length is the larger's,
+  // with a tolerance of 20 % the smaller is a candidate that fails the length test.
+  const DepthImage d = two_circles(100, 235, [](double r1, double r2) {
+    if (r2 < 50) return 0.8 + 0.003 * std::abs(r2 - 32);
+    if (r1 < 75) return 0.8 + 0.003 * std::abs(r1 - 50);
+    return 1.0;
+  });
+  HeldOptions o;
+  const double big = 2 * M_PI * 50 * 0.8 / cam().intrinsics().fx,
+               small = 2 * M_PI * 32 * 0.8 / cam().intrinsics().fx;
+  o.expected_length_m = big;
+  o.length_tolerance = 0.2;
+  const HeldDetection h = detect_held(d, cam(), o);
+  ASSERT_EQ(h.status, HeldStatus::Ok) << h.message;
+  ASSERT_GE(h.candidates.size(), 2U);
+  ASSERT_GE(h.selected, 0);
+  ASSERT_LT(h.selected, static_cast<int>(h.candidates.size()));
+  const HeldDetection::Candidate& won = h.candidates[static_cast<std::size_t>(h.selected)];
+  EXPECT_TRUE(won.length_ok);
+  EXPECT_EQ(won.length_m, h.length_m);
+  EXPECT_EQ(won.convex_ratio, h.convex_ratio);
+  int near_small = 0;
+  for (const auto& c : h.candidates) {
+    EXPECT_FALSE(c.points.empty());
+    // The length test is the tolerance's; lengths within 10 % of the rings' circumferences.
+    EXPECT_EQ(c.length_ok, std::abs(c.length_m / big - 1) <= 0.2);
+    if (std::abs(c.length_m / small - 1) < 0.1) {
+      ++near_small;
+      EXPECT_FALSE(c.length_ok);
+      EXPECT_EQ(c.convex_ratio, 0.0);  // not ranked
+    }
+    // Points in the world (= camera) frame, on one of the two rings at 0.8 m (median depth).
+    for (const auto& p : c.points) EXPECT_NEAR(p.z(), 0.8, 0.02);
+  }
+  EXPECT_GE(near_small, 1);
+  // The JSON carries them too.
+  const std::string js = to_json(h);
+  EXPECT_NE(js.find("\"candidates\""), std::string::npos);
+  EXPECT_NE(js.find("\"selected\": " + std::to_string(h.selected)), std::string::npos);
+}
+
 TEST(DetectHeld, FlatSceneHasNoCycleAndLimitsAreReported) {
   const HeldDetection h = detect_held(DepthImage(320, 240, 1.0F), cam());
   EXPECT_EQ(h.status, HeldStatus::NoCycle) << h.message;

@@ -36,6 +36,14 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   EXPECT_GE(t.rim_error_m, 0);
   EXPECT_LT(t.rim_error_m, s.rim_tolerance_m);
   EXPECT_LT(t.rim_coverage_m, s.rim_tolerance_m);
+  // The detection frame's candidates, scored against the truth: the selected one is the rim.
+  ASSERT_GE(t.selected_candidate, 0);
+  ASSERT_LT(t.selected_candidate, static_cast<int>(t.candidates.size()));
+  const auto& won = t.candidates[static_cast<std::size_t>(t.selected_candidate)];
+  EXPECT_TRUE(won.length_ok);
+  EXPECT_GE(won.rim_error_m, 0);
+  EXPECT_LT(won.rim_error_m, s.rim_tolerance_m);
+  EXPECT_LT(won.rim_coverage_m, s.rim_tolerance_m);
   // Boundary grasp by the other hand: a segment of ≈ 5 cm, pinched near the rim, held.
   ASSERT_TRUE(t.boundary.found) << t.boundary.message;
   EXPECT_NE(t.boundary.hand, t.initial.hand);
