@@ -95,7 +95,7 @@ void add_task(CLI::App& app) {
       ->check(CLI::IsMember({"touched", "all"}));
   cmd->add_option("--length-weight", o->length_weight,
                   "Rank convex-enough cycles by ratio - this * |length / expected - 1| (0 = the "
-                  "best ratio, the thesis; default: the trial's 1)");
+                  "best ratio, the thesis; default: the trial's 0)");
   cmd->add_option("--average", o->average, "Depth frames averaged for each detection");
   cmd->add_option("--length-tolerance", o->length_tolerance,
                   "Cycles within this relative tolerance of the opening's length are candidates");

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cstdint>
 #include <functional>
 
@@ -87,36 +86,6 @@ double Cloth::dihedral(const Vector3d& x0, const Vector3d& x1, const Vector3d& x
   return theta;
 }
 
-namespace {
-
-// Reorders constraints by a greedy colouring of the particles they share: within a colour no two
-// touch the same particle, so consecutive projections of the Gauss–Seidel sweep are independent
-// and the processor overlaps them instead of waiting on the previous one's square root and
-// division. Colours keep the constraints' original order inside them (mesh-local memory access).
-template <class T, class Particles>
-void order_by_colour(std::vector<T>& items, std::size_t n, Particles particles) {
-  std::vector<std::uint64_t> used(n, 0);  // colours taken at each particle, one bit each
-  std::vector<int> colour(items.size());
-  int colours = 0;
-  for (std::size_t k = 0; k < items.size(); ++k) {
-    std::uint64_t taken = 0;
-    for (const int v : particles(items[k])) taken |= used[v];
-    // A full word (64 colours, only at very high valence) shares the last colour.
-    const int c = ~taken ? std::countr_zero(~taken) : 63;
-    colour[k] = c;
-    colours = std::max(colours, c + 1);
-    for (const int v : particles(items[k])) used[v] |= std::uint64_t{1} << c;
-  }
-  std::vector<int> start(colours + 1, 0);
-  for (const int c : colour) ++start[c + 1];
-  for (int c = 0; c < colours; ++c) start[c + 1] += start[c];
-  std::vector<T> sorted(items.size());
-  for (std::size_t k = 0; k < items.size(); ++k) sorted[start[colour[k]]++] = items[k];
-  items = std::move(sorted);
-}
-
-}  // namespace
-
 Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const ClothOptions& options)
     : rest_(mesh), mat_(material), opt_(options) {
   validate(material);
@@ -194,10 +163,6 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
     }
     hinges_.push_back(h);
   }
-  order_by_colour(edges_, n, [](const Edge& e) { return std::array<int, 2>{e.a, e.b}; });
-  order_by_colour(hinges_, n, [](const Hinge& h) {
-    return std::array<int, 4>{h.v[0], h.v[1], h.v[2], h.v[3]};
-  });
 }
 
 int Cloth::add_collider(const Shape& shape) {

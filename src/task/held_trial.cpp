@@ -135,11 +135,6 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // sweep over 10 knit-cap trials: 40 % detected vs 0–30 % for ±2 px / 0.89, ±4 px).
   s.held.edges.normal_range = 3;
   s.held.edges.threshold = 0.8;
-  // Convex-enough cycles ranked by ratio − |length / expected − 1|, not by ratio alone: a piece of
-  // the rim closed by a fold has a better ratio than the whole rim but about half its length.
-  // Measured on the knit cap's candidates (seeds 1–50 / 51–100): 30 → 32 / 21 → 25 correct
-  // selections, the same for weights 0.5–4.
-  s.held.length_weight = 1.0;
   if (kind == sim::GarmentKind::KnitCap) s.dims = {{"height", 0.30}};
   // The T-shirt-like garment: a child's short-sleeved shirt (the default sweater is an adult's,
   // 1 m round the chest with 55 cm sleeves: larger than the arms' reach over the table).
