@@ -215,7 +215,7 @@ void bind_sim(py::module_& m) {
         d["max_strain"] = e.max_strain;
         return d;
       },
-      py::arg("grip") = 5.0, py::arg("friction") = 0.6, py::arg("depth") = 0.09,
+      py::arg("grip") = 5.0, py::arg("friction") = 0.7, py::arg("depth") = 0.085,
       py::arg("tilt") = 0.5, "One episode of the cap-on-head task; outcome as in thesis 6.3");
 
   py::class_<sim::Cloth>(m, "Cloth", "XPBD cloth scene (thesis workcell); step it with step(dt)")

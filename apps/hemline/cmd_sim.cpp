@@ -270,8 +270,8 @@ void add_sim(CLI::App& app) {
   auto cs = std::make_shared<sim::CapTaskSettings>();
   auto json_out = std::make_shared<std::string>();
   cap->add_option("--grip", cs->grip_force, "Max holding force per grasp in N (default 5)");
-  cap->add_option("--friction", cs->friction, "Cap-head friction mu_s (default 0.6)");
-  cap->add_option("--depth", cs->pull_depth, "Rim depth below the crown in m (default 0.09)");
+  cap->add_option("--friction", cs->friction, "Cap-head friction mu_s (default 0.7)");
+  cap->add_option("--depth", cs->pull_depth, "Rim depth below the crown in m (default 0.085)");
   cap->add_option("--tilt", cs->tilt, "Firmness-test tilt in rad (default 0.5)");
   cap->add_option("--json", *json_out, "Write the episode as JSON to this file");
   auto batch = std::make_shared<CapBatchOptions>();

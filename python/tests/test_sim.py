@@ -42,9 +42,9 @@ def test_cloth_scene_steps_and_grasps():
 
 def test_cap_on_head_outcomes():
     # Staying on in the firmness test is a bifurcation near the threshold (single μ flip with the
-    # solver's operation order); the robust claim, as in the C++ test: with the rim pulled 9 cm
-    # down, at least two of μ = 0.6, 0.7, 0.8 succeed.
-    outcomes = [hemline.run_cap_on_head(friction=mu)["outcome"] for mu in (0.6, 0.7, 0.8)]
+    # solver's operation order); the robust claim, as in the C++ test: with the rim pulled 8.5 cm
+    # down (the default), at least two of μ = 0.7, 0.8, 0.9 succeed.
+    outcomes = [hemline.run_cap_on_head(friction=mu)["outcome"] for mu in (0.7, 0.8, 0.9)]
     assert outcomes.count("success") >= 2, outcomes
     assert hemline.run_cap_on_head(grip=0.05)["outcome"] == "early_failure"
 

@@ -41,6 +41,15 @@ DepthImage rim_and_valley() {
   });
 }
 
+// Two convex ridges 0.8 m away: radius 50 px around (100, 120) and 32 px around (235, 120).
+DepthImage two_rings() {
+  return two_circles(100, 235, [](double r1, double r2) {
+    if (r2 < 50) return 0.8 + 0.003 * std::abs(r2 - 32);
+    if (r1 < 75) return 0.8 + 0.003 * std::abs(r1 - 50);
+    return 1.0;
+  });
+}
+
 }  // namespace
 
 TEST(DetectHeld, FindsTheConvexRimNotTheValley) {
@@ -127,11 +136,7 @@ TEST(DetectHeld, ClosingGapsBridgesABrokenRim) {
 TEST(DetectHeld, LengthWeightPrefersTheCycleOfTheExpectedLength) {
   // Two convex ridges: radius 50 px around (100, 120) and 32 px around (235, 120), both 0.8 m
   // away; the expected length is the larger one's, the smaller is within the ±50 % tolerance.
-  const DepthImage d = two_circles(100, 235, [](double r1, double r2) {
-    if (r2 < 50) return 0.8 + 0.003 * std::abs(r2 - 32);
-    if (r1 < 75) return 0.8 + 0.003 * std::abs(r1 - 50);
-    return 1.0;
-  });
+  const DepthImage d = two_rings();
   HeldOptions o;
   o.expected_length_m = 2 * M_PI * 50 * 0.8 / cam().intrinsics().fx;
   auto centre_u = [](const HeldDetection& h) {
@@ -156,11 +161,7 @@ TEST(DetectHeld, LengthWeightPrefersTheCycleOfTheExpectedLength) {
 TEST(DetectHeld, CandidatesRecordWhyTheSelectedCycleWon) {
   // Two convex ridges (radius 50 px and 32 px, 0.8 m away); the expected length is the larger's,
   // with a tolerance of 20 % the smaller is a candidate that fails the length test.
-  const DepthImage d = two_circles(100, 235, [](double r1, double r2) {
-    if (r2 < 50) return 0.8 + 0.003 * std::abs(r2 - 32);
-    if (r1 < 75) return 0.8 + 0.003 * std::abs(r1 - 50);
-    return 1.0;
-  });
+  const DepthImage d = two_rings();
   HeldOptions o;
   const double big = 2 * M_PI * 50 * 0.8 / cam().intrinsics().fx,
                small = 2 * M_PI * 32 * 0.8 / cam().intrinsics().fx;

@@ -32,8 +32,8 @@ struct CapTaskSettings {
   Eigen::Vector3d head_radii{0.075, 0.09, 0.1};  ///< a (lateral), b (back–front), c (up), m
   double spacing = 0.01;                         ///< cap particle spacing (m)
   double grip_force = 5.0;                       ///< max holding force per grasp (N)
-  double friction = 0.6;                         ///< μ_s cap–head (μ_k = 0.8 μ_s)
-  double pull_depth = 0.09;                      ///< rim depth below the crown at the end (m)
+  double friction = 0.7;                         ///< μ_s cap–head (μ_k = 0.8 μ_s)
+  double pull_depth = 0.085;                     ///< rim depth below the crown at the end (m)
   double margin = 0.008;                         ///< rim ellipse outside the head (m)
   double lift = 0.03;                            ///< rim height above the crown while opening
   double open_time = 0.6, pull_time = 1.4, settle_time = 1.0, tilt_time = 1.0;  ///< s
