@@ -231,6 +231,7 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
     }
     return std::pair{pts, at};
   };
+  const Eigen::Isometry3d X = camera.X_world_camera().isometry();  // camera → world
   double best_ratio = -1, best_score = -std::numeric_limits<double>::infinity();
   bool best_meets = false;
   for (const auto& c : cs.cycles) {
@@ -244,8 +245,7 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
     if (pts.size() >= 8) len += (pts.front() - pts[(pts.size() - 1) / 4 * 4]).norm();
     HeldDetection::Candidate& cand = out.candidates.emplace_back();
     cand.length_m = len;
-    for (std::size_t k = 0; k < pts.size(); k += 4)
-      cand.points.push_back(camera.X_world_camera().isometry() * pts[k]);
+    for (std::size_t k = 0; k < pts.size(); k += 4) cand.points.push_back(X * pts[k]);
     cand.length_ok =
         o.expected_length_m <= 0 || std::abs(len / o.expected_length_m - 1) <= o.length_tolerance;
     if (!cand.length_ok) continue;
@@ -287,7 +287,6 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
                              "with a convex ratio >= ", o.min_convex_ratio,
                              best_ratio >= 0 ? to_message(" (best ", best_ratio, ")") : ""));
   // 3-D: the corner polygon and the 1 cm points.
-  const Eigen::Isometry3d X = camera.X_world_camera().isometry();
   std::vector<Eigen::Vector3d> chain;
   std::vector<Eigen::Vector2d> chain2;
   {

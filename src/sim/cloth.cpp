@@ -1,7 +1,6 @@
 #include "hemline/sim/cloth.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cstdint>
 #include <functional>
 

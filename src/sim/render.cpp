@@ -202,8 +202,8 @@ const ZBuffer& zbuffer(const RenderScene& scene, const std::vector<std::vector<V
                 yn1 = static_cast<float>((r.row1 - K.cy) / K.fy);
     const std::size_t first = static_cast<std::size_t>(r.row0) * K.width,
                       last = static_cast<std::size_t>(r.row1) * K.width;
-    std::fill(zb.z.begin() + first, zb.z.begin() + last,
-              0.0F);  // inverse depth; 0 = infinitely far
+    // Inverse depth; 0 = infinitely far.
+    std::fill(zb.z.begin() + first, zb.z.begin() + last, 0.0F);
     std::fill(zb.id.begin() + first, zb.id.begin() + last, kNoHit);
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
       const auto& v = cam[m];

@@ -205,9 +205,9 @@ class Cloth {
   std::vector<int> cell_start_, cell_entries_, cell_of_, cell_fill_;
   std::vector<Eigen::Vector3i> cell_coord_;
   std::vector<Eigen::Vector3d> cell_x_;  // positions in cell order
-  // Verlet list: the non-neighbour pairs within d + skin at the last build, and the positions
-  // then; rebuilt when a particle has moved more than skin / 2 since (so no pair within d is
-  // missed).
+  // Verlet list: the non-neighbour pairs within d + skin at the last build, in (i, j) order, and
+  // the positions then; rebuilt when two particles may have approached by more than the skin
+  // since (so no pair within d is missed).
   std::vector<std::pair<int, int>> sc_pairs_;
   std::vector<Eigen::Vector3d> sc_x0_;
   std::vector<double> contact_depth_;  ///< this substep's deepest penetration per particle
