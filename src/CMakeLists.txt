@@ -57,7 +57,7 @@ hemline_add_module(policy
   PUBLIC_DEPS hemline::core hemline::head Eigen3::Eigen)
 
 hemline_add_module(sim
-  SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/cloth.cpp sim/cap_task.cpp
+  SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/constraint_order.cpp sim/cloth.cpp sim/cap_task.cpp
           sim/render.cpp sim/kinect.cpp sim/robot.cpp sim/scene.cpp sim/workcell.cpp
           sim/script.cpp sim/spread_scenes.cpp
   PUBLIC_DEPS hemline::core hemline::filter Eigen3::Eigen

@@ -8,9 +8,16 @@
 #include <numbers>
 
 #include "hemline/core/error.hpp"
+#include "hemline/sim/constraint_order.hpp"
 #include "hemline/sim/mesh_topology.hpp"
 
 namespace hemline::sim {
+namespace {
+// Window of overlapped_order for the stretch and bending loops. Measured (sim_bench's cap, fastest
+// of 5–7 interleaved runs, ms per step): mesh order 1.32–1.38; window 1: 1.28, 2: 1.20, 3: 1.15,
+// 4: 1.09–1.14, 6: 1.14.
+constexpr int kOverlap = 4;
+}  // namespace
 
 using Eigen::Vector3d;
 
@@ -162,6 +169,19 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
     }
     hinges_.push_back(h);
   }
+  // The solver's order: the same projections as in mesh order, overlapped (constraint_order.hpp).
+  std::vector<ConstraintParticles> parts;
+  for (const Edge& e : edges_) parts.push_back({e.a, e.b, -1, -1});
+  std::vector<Edge> edges_in_order;
+  for (const int k : overlapped_order(static_cast<int>(n), parts, kOverlap))
+    edges_in_order.push_back(edges_[k]);
+  edges_ = std::move(edges_in_order);
+  parts.clear();
+  for (const Hinge& hg : hinges_) parts.push_back({hg.v[0], hg.v[1], hg.v[2], hg.v[3]});
+  std::vector<Hinge> hinges_in_order;
+  for (const int k : overlapped_order(static_cast<int>(n), parts, kOverlap))
+    hinges_in_order.push_back(hinges_[k]);
+  hinges_ = std::move(hinges_in_order);
 }
 
 int Cloth::add_collider(const Shape& shape) {
@@ -280,9 +300,10 @@ void Cloth::substep(double h, StepReport& report) {
   }
   project_contacts(true, report);
   const double h2 = h * h;
-  // Force of a constraint on particle i (dl · ∇ᵢC / h²), collected if i is grasped.
+  // Force of a constraint on particle i (dl · ∇ᵢC / h²), collected per particle if i is grasped
+  // (per particle, the constraints come in the same sequence in any order the solver may use).
   auto collect = [&](int i, const Vector3d& f) {
-    if (grasped_by_[i] >= 0) grasps_[grasped_by_[i]].force_sum -= f / h2;
+    if (grasped_by_[i] >= 0) held_force_[i] -= f / h2;
   };
   for (std::size_t k = 0; k < edges_.size(); ++k) {
     const Edge& e = edges_[k];
@@ -359,6 +380,7 @@ StepReport Cloth::step(double dt) {
   StepReport r;
   const double h = dt / opt_.substeps;
   for (auto& g : grasps_) g.force_sum.setZero();
+  held_force_.assign(x_.size(), Vector3d::Zero());
   // The XPBD denominators are constant within a step (masses and pins change only between
   // steps): 1 / (Σ w |∇C|² + α / h²) for the edges and the flat hinges, once per step.
   const double h2 = h * h;
@@ -384,6 +406,7 @@ StepReport Cloth::step(double dt) {
   for (std::size_t id = 0; id < grasps_.size(); ++id) {
     Grasp& g = grasps_[id];
     if (!g.status.active) continue;
+    for (const int i : g.particles) g.force_sum += held_force_[i];
     g.status.force = g.force_sum.norm() / opt_.substeps;
     if (g.status.force > g.max_force) {
       g.status.slipped = true;

@@ -158,7 +158,7 @@ class Cloth {
     bool flat = false;
     double K[4] = {0, 0, 0, 0};  ///< isometric weights (flat hinges), in the order of v
   };
-  const std::vector<Hinge>& hinges() const { return hinges_; }
+  const std::vector<Hinge>& hinges() const { return hinges_; }  ///< in the solver's order
   static double dihedral(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
                          const Eigen::Vector3d& x2, const Eigen::Vector3d& x3,
                          Eigen::Vector3d grad[4]);
@@ -200,7 +200,8 @@ class Cloth {
   std::vector<double> edge_inv_den_,
       hinge_inv_den_;  ///< per step (see step())  ///< cheap rejection before the exact query
   std::vector<Grasp> grasps_;
-  std::vector<int> grasped_by_;  ///< grasp id per particle, −1 if free
+  std::vector<int> grasped_by_;              ///< grasp id per particle, −1 if free
+  std::vector<Eigen::Vector3d> held_force_;  ///< this step's constraint forces per held particle
   // Self-collision spatial hash (reused).
   std::vector<int> cell_start_, cell_entries_, cell_of_, cell_fill_;
   std::vector<Eigen::Vector3i> cell_coord_;
