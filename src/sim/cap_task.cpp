@@ -57,6 +57,8 @@ CapEpisode run_cap_on_head(const CapTaskSettings& s) {
   EllipsoidShape head;
   head.radii = s.head_radii;
   cloth.add_collider(head);
+  // The head stands on a table (its lowest point on it): a cap that slides off lies there.
+  cloth.add_collider(PlaneShape{Eigen::Vector3d::UnitZ(), -s.head_radii.z()});
 
   // The four rim points: lateral corners, middles of the front (+v) and back (−v) chains.
   const auto& rim = cap.openings.front().loop;

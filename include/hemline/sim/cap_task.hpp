@@ -4,8 +4,9 @@
 //   success            otherwise.
 //
 // Scene (documented, every number a parameter): an ellipsoid head (u lateral, v back → front,
-// w up; centre at the origin) and a generated knit cap hanging upright above it, its rim held at
-// four points (the two lateral corners of the pattern and the middles of the front and back
+// w up; centre at the origin) standing on a table (a plane at its lowest point, z = −c, so that a
+// cap that slides off lies on it) and a generated knit cap hanging upright above it, its rim held
+// at four points (the two lateral corners of the pattern and the middles of the front and back
 // panels — two hands with the thumbs inside the cap, holding the rim open). In `open_time` the four
 // points move to an ellipse `margin` outside the head's cross-section, `lift` above the crown;
 // in `pull_time` they move straight down by `lift + pull_depth` (the rim ends `pull_depth` below
