@@ -193,12 +193,11 @@ class Cloth {
   std::vector<Edge> edges_;
   std::vector<Hinge> hinges_;
   std::vector<Shape> colliders_;
-  std::vector<BoundingSphere> collider_bounds_;
-  std::vector<Eigen::Isometry3d> collider_motion_;  ///< this step's motion per collider
-  std::vector<int> contact_collider_;               ///< collider of the deepest contact
-  std::vector<char> collider_moving_;               ///< motion ≠ identity this step
-  std::vector<double> edge_inv_den_,
-      hinge_inv_den_;  ///< per step (see step())  ///< cheap rejection before the exact query
+  std::vector<BoundingSphere> collider_bounds_;       ///< cheap rejection before the exact query
+  std::vector<Eigen::Isometry3d> collider_motion_;    ///< this step's motion per collider
+  std::vector<int> contact_collider_;                 ///< collider of the deepest contact
+  std::vector<char> collider_moving_;                 ///< motion ≠ identity this step
+  std::vector<double> edge_inv_den_, hinge_inv_den_;  ///< per step (see step())
   std::vector<Grasp> grasps_;
   std::vector<int> grasped_by_;              ///< grasp id per particle, −1 if free
   std::vector<Eigen::Vector3d> held_force_;  ///< this step's constraint forces per held particle
