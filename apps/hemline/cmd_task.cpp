@@ -64,7 +64,7 @@ void add_task(CLI::App& app) {
     bool straight_approach = false;
     int retries = -1;
     std::optional<std::string> cloth_contact;
-    double length_tolerance = 0.5;
+    double length_tolerance = -1;
     int close_gaps = -1;
     double jump_factor = -1;
     std::string layer;
@@ -98,7 +98,8 @@ void add_task(CLI::App& app) {
                   "best ratio, the thesis; default: the trial's 0)");
   cmd->add_option("--average", o->average, "Depth frames averaged for each detection");
   cmd->add_option("--length-tolerance", o->length_tolerance,
-                  "Cycles within this relative tolerance of the opening's length are candidates");
+                  "Cycles within this relative tolerance of the opening's length are candidates "
+                  "(default: the trial's: 0.25 for the knit cap, else 0.5)");
   cmd->add_option(
       "--close-gaps", o->close_gaps,
       "Grow edges by this many px before thinning (bridges gaps; default: per garment)");
@@ -109,7 +110,7 @@ void add_task(CLI::App& app) {
   cmd->add_option("--retries", o->retries,
                   "Looks again from a hold turned by ±45°, ±90°, … while no frame found an "
                   "opening, up to this many times (0 = one look, the thesis's protocol; default: "
-                  "the trial's)");
+                  "the trial's: 4 for the knit cap, else 0)");
   cmd->add_flag("--straight-approach", o->straight_approach,
                 "Boundary grasp: the free hand goes to the stand-off on a straight line (default: "
                 "a joint-space move; the last 10 cm are straight either way)");
@@ -148,7 +149,7 @@ void add_task(CLI::App& app) {
       if (o->straight_approach) st.free_approach = false;
       if (o->retries >= 0) st.detect_retries = o->retries;
       if (o->cloth_contact) st.cloth_contact = *o->cloth_contact;
-      st.held.length_tolerance = o->length_tolerance;
+      if (o->length_tolerance >= 0) st.held.length_tolerance = o->length_tolerance;
       if (o->close_gaps >= 0) st.held.close_gaps_px = o->close_gaps;
       if (o->jump_factor >= 0) st.held.edges.jump_factor = o->jump_factor;
       if (!o->layer.empty()) st.grasp_touched_layer = o->layer == "touched";

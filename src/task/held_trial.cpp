@@ -154,6 +154,16 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   }
   s.initial.opening_end =
       kind == sim::GarmentKind::Stocking ? detect::OpeningEnd::Narrower : detect::OpeningEnd::Wider;
+  // The knit cap (the thesis's evaluation garment): the trial knows the opening's rest length, so
+  // its length test is tighter than the detector's generic ±50 %: the commonest false positive, a
+  // piece of the rim 0.26–0.33 m long (of 0.5 m), fails it, and the robot looks again from a
+  // turned hold (+45°, −45°, +90°, −90°). Measured (seeds 1–150): 92/150 overall with one look at
+  // ±50 %, 106/150 so. Not for the others (seeds 1–50: stocking 26 vs 28/50 — more looks, more
+  // false positives —, leg warmer 0 vs 1, T-shirt-like 6 vs 7, glove 0 vs 0).
+  if (kind == sim::GarmentKind::KnitCap) {
+    s.held.length_tolerance = 0.25;
+    s.detect_retries = 4;
+  }
   return s;
 }
 

@@ -70,8 +70,9 @@ TEST(HeldTrial, DeterministicAndScoredAgainstTheTruth) {
   ja["detection"].erase("detect_ms");  // wall time
   jb["detection"].erase("detect_ms");
   EXPECT_EQ(ja, jb);
-  // A wrong expected length rejects every cycle: no match, never a success.
+  // A wrong expected length rejects every cycle: no match, never a success (one look).
   s.held.expected_length_m = 3.0;
+  s.detect_retries = 0;
   const HeldTrial c = run_held_trial(s, 1);
   EXPECT_TRUE(c.initial_ok);
   EXPECT_FALSE(c.detected);

@@ -88,7 +88,8 @@ struct HeldTrialSettings {
   int average_frames = 4;  ///< each detection runs on the motion-aware mean of this many frames
   /// Looks after the first when a look's frames found no opening: the holding hand turns the
   /// garment about the vertical (by +retry_turn_deg, −retry_turn_deg, +2·…, …) and the robot
-  /// looks again (a re-presentation; 0 = one look, the thesis's protocol).
+  /// looks again (a re-presentation; 0 = one look, the thesis's protocol; held_trial_settings()
+  /// sets 4 for the knit cap).
   int detect_retries = 0;
   double retry_turn_deg = 45;
   detect::BoundaryGraspOptions boundary;
@@ -121,7 +122,10 @@ struct HeldTrialSettings {
 /// The settings for a garment kind: the knit cap is a long beanie (height 0.30 m: elongated, as
 /// the initial grasp assumes), v₁ to the wider end; the stocking's open top is its narrower end
 /// (the foot is wider); a leg warmer's two ends are alike (either counts); the sweater is the
-/// T-shirt-like garment at a child's size (chest 0.60 m, 10 cm sleeves), held higher.
+/// T-shirt-like garment at a child's size (chest 0.60 m, 10 cm sleeves), held higher. The knit
+/// cap: cycles within ±25 % of the opening's rest length (the detector's default is ±50 %) and up
+/// to 4 more looks from a turned hold while none is found (detect_retries = 4; 0 is the thesis's
+/// one look); the other kinds: ±50 % and one look.
 HeldTrialSettings held_trial_settings(sim::GarmentKind kind);
 
 /// The scene of trial `seed`: default workcell without objects or candy, the garment dropped at
