@@ -17,6 +17,19 @@ namespace {
 // of 5–7 interleaved runs, ms per step): mesh order 1.32–1.38; window 1: 1.28, 2: 1.20, 3: 1.15,
 // 4: 1.09–1.14, 6: 1.14.
 constexpr int kOverlap = 4;
+
+// items in overlapped_order of the particles each touches.
+template <class T, class Parts>
+void reorder(std::vector<T>& items, std::size_t n_particles, Parts parts_of) {
+  std::vector<ConstraintParticles> parts;
+  parts.reserve(items.size());
+  for (const T& item : items) parts.push_back(parts_of(item));
+  std::vector<T> in_order;
+  in_order.reserve(items.size());
+  for (const int k : overlapped_order(static_cast<int>(n_particles), parts, kOverlap))
+    in_order.push_back(items[k]);
+  items = std::move(in_order);
+}
 }  // namespace
 
 using Eigen::Vector3d;
@@ -170,18 +183,10 @@ Cloth::Cloth(const TriangleMesh& mesh, const ClothMaterial& material, const Clot
     hinges_.push_back(h);
   }
   // The solver's order: the same projections as in mesh order, overlapped (constraint_order.hpp).
-  std::vector<ConstraintParticles> parts;
-  for (const Edge& e : edges_) parts.push_back({e.a, e.b, -1, -1});
-  std::vector<Edge> edges_in_order;
-  for (const int k : overlapped_order(static_cast<int>(n), parts, kOverlap))
-    edges_in_order.push_back(edges_[k]);
-  edges_ = std::move(edges_in_order);
-  parts.clear();
-  for (const Hinge& hg : hinges_) parts.push_back({hg.v[0], hg.v[1], hg.v[2], hg.v[3]});
-  std::vector<Hinge> hinges_in_order;
-  for (const int k : overlapped_order(static_cast<int>(n), parts, kOverlap))
-    hinges_in_order.push_back(hinges_[k]);
-  hinges_ = std::move(hinges_in_order);
+  reorder(edges_, n, [](const Edge& e) { return ConstraintParticles{e.a, e.b, -1, -1}; });
+  reorder(hinges_, n, [](const Hinge& h) {
+    return ConstraintParticles{h.v[0], h.v[1], h.v[2], h.v[3]};
+  });
 }
 
 int Cloth::add_collider(const Shape& shape) {

@@ -61,7 +61,9 @@ std::vector<int> overlapped_order(int n_particles, const std::vector<ConstraintP
       if (p >= 0 && next[p] < start[p + 1] && ready(list[next[p]]))
         candidates.insert(list[next[p]]);
   }
-  return order;  // every constraint: a constraint's particles' lists are consumed in order
+  // Every constraint is placed: the lowest-index one not yet placed is always ready (the earlier
+  // constraints on its particles have lower indices).
+  return order;
 }
 
 }  // namespace hemline::sim
