@@ -280,6 +280,31 @@ void bind_detect(py::module_& m) {
           py::arg("boundary"))
       .def("reset", &detect::BoundaryGraspPlanner::reset);
   m.def(
+      "loop_disagreement",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> a,
+         py::array_t<double, py::array::c_style | py::array::forcecast> b) {
+        return detect::loop_disagreement_m(points_from(a, "loop_disagreement"),
+                                           points_from(b, "loop_disagreement"));
+      },
+      py::arg("a"), py::arg("b"),
+      "How far apart two detected loops (N x 3) are (m): the larger of the two mean distances, "
+      "each loop's points to the other's closed polyline.");
+  m.def(
+      "frame_consensus",
+      [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& loops,
+         double tolerance_m) {
+        std::vector<std::vector<Eigen::Vector3d>> l;
+        for (const auto& a : loops) l.push_back(points_from(a, "frame_consensus"));
+        const detect::FrameConsensus c = detect::frame_consensus(l, tolerance_m);
+        py::dict d;
+        d["index"] = c.index;
+        d["support"] = c.support;
+        return d;
+      },
+      py::arg("loops"), py::arg("tolerance_m") = 0.02,
+      "Of several frames' detected loops, the one most others agree with (loop_disagreement <= "
+      "tolerance_m; ties: the latest): {'index', 'support' (itself included)}.");
+  m.def(
       "held_trial",
       [](const std::string& garment, std::uint64_t seed) {
         const task::HeldTrial t =

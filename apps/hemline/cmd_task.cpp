@@ -63,6 +63,8 @@ void add_task(CLI::App& app) {
     bool no_reach_check = false;
     bool straight_approach = false;
     int retries = -1;
+    int look_min_frames = -1;
+    double look_agreement = -1;
     std::optional<std::string> cloth_contact;
     double length_tolerance = -1;
     int close_gaps = -1;
@@ -111,6 +113,13 @@ void add_task(CLI::App& app) {
                   "Looks again from a hold turned by ±45°, ±90°, … while no frame found an "
                   "opening, up to this many times (0 = one look, the thesis's protocol; default: "
                   "the trial's: 4 for the knit cap, else 0)");
+  cmd->add_option("--look-frames", o->look_min_frames,
+                  "A look is the answer when this many of its frames found openings that agree "
+                  "with its latest one (else the robot looks again while --retries last; default: "
+                  "the trial's)");
+  cmd->add_option("--look-agreement", o->look_agreement,
+                  "... agree: the larger mean distance between their 1 cm points is at most this "
+                  "(m; default: the trial's)");
   cmd->add_flag("--straight-approach", o->straight_approach,
                 "Boundary grasp: the free hand goes to the stand-off on a straight line (default: "
                 "a joint-space move; the last 10 cm are straight either way)");
@@ -148,6 +157,8 @@ void add_task(CLI::App& app) {
       if (o->no_reach_check) st.boundary_reach_check = false;
       if (o->straight_approach) st.free_approach = false;
       if (o->retries >= 0) st.detect_retries = o->retries;
+      if (o->look_min_frames >= 0) st.look_min_frames = o->look_min_frames;
+      if (o->look_agreement >= 0) st.look_agreement_m = o->look_agreement;
       if (o->cloth_contact) st.cloth_contact = *o->cloth_contact;
       if (o->length_tolerance >= 0) st.held.length_tolerance = o->length_tolerance;
       if (o->close_gaps >= 0) st.held.close_gaps_px = o->close_gaps;

@@ -138,3 +138,24 @@ def test_held_trial_in_the_workcell():
     assert t["initial"]["ok"] and t["detection"]["ok"] and t["boundary"]["ok"]
     assert t["success"]
     assert t["detection"]["rim_error_m"] < 0.03
+    # every frame of the look, scored; all four agree
+    assert t["detection"]["support"] == 4
+    assert [f["frame"] for f in t["detection"]["frames"]] == [0, 1, 2, 3]
+    assert all(f["ok"] and f["rim_error_m"] < 0.03 for f in t["detection"]["frames"])
+
+
+def test_frame_consensus_trusts_the_loop_most_frames_agree_with():
+    a = np.linspace(0, 2 * np.pi, 50, endpoint=False)
+    rim = lambda dx: np.stack([dx + 0.08 * np.cos(a), 0.08 * np.sin(a), np.ones_like(a)], axis=1)
+    piece = rim(0)[:17]  # a third of the rim, closed by its chord
+    assert hemline.loop_disagreement(rim(0), rim(0)) == pytest.approx(0, abs=1e-12)
+    assert hemline.loop_disagreement(piece, rim(0)) > 0.04
+    c = hemline.frame_consensus([rim(0), rim(0.002), rim(0.001), piece])
+    assert c == {"index": 2, "support": 3}
+    assert hemline.frame_consensus([rim(0), piece], 0.2) == {"index": 1, "support": 2}
+    with pytest.raises(ValueError, match="no loops"):
+        hemline.frame_consensus([])
+    with pytest.raises(ValueError, match="tolerance"):
+        hemline.frame_consensus([rim(0)], 0.0)
+    with pytest.raises(ValueError, match="N x 3"):
+        hemline.loop_disagreement(rim(0)[:, :2], rim(0))

@@ -314,6 +314,30 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
   return finish(HeldStatus::Ok, {});
 }
 
+double loop_disagreement_m(const std::vector<Eigen::Vector3d>& a,
+                           const std::vector<Eigen::Vector3d>& b) {
+  require(a.size() >= 2 && b.size() >= 2, "loop_disagreement_m: loops need >= 2 points, got ",
+          a.size(), " and ", b.size());
+  return std::max(mean_distance_to_closed_polyline(a, b), mean_distance_to_closed_polyline(b, a));
+}
+
+FrameConsensus frame_consensus(const std::vector<std::vector<Eigen::Vector3d>>& loops,
+                               double tolerance_m) {
+  require(!loops.empty(), "frame_consensus: no loops");
+  require(std::isfinite(tolerance_m) && tolerance_m > 0, "frame_consensus: tolerance ", tolerance_m,
+          " must be finite and > 0");
+  const std::size_t n = loops.size();
+  std::vector<int> support(n, 1);
+  for (std::size_t j = 0; j < n; ++j)
+    for (std::size_t i = 0; i < j; ++i)
+      if (loop_disagreement_m(loops[i], loops[j]) <= tolerance_m) ++support[i], ++support[j];
+  if (n == 1) require(loops[0].size() >= 2, "frame_consensus: loop 0 has < 2 points");
+  FrameConsensus c;
+  for (std::size_t j = 0; j < n; ++j)
+    if (support[j] >= c.support) c = {static_cast<int>(j), support[j]};
+  return c;
+}
+
 std::string to_json(const HeldDetection& h) {
   using nlohmann::json;
   json j{{"status", to_string(h.status)},

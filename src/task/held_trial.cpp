@@ -30,6 +30,24 @@ bool on_robot(const std::vector<filter::Primitive>& links, const Eigen::Vector3d
   return false;
 }
 
+// How open a loop of points hangs — √(λ₂/λ₁) of its 3-D PCA (1 round, ≈ 0 a slit) — and how
+// squarely it faces `eye`: |cos| of the angle between its normal (least principal axis) and the
+// ray from its centre to the eye (1 facing, 0 edge-on).
+struct LoopShape {
+  double openness = 0, facing = 0;
+};
+LoopShape loop_shape(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& eye) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : loop) c += p;
+  c /= static_cast<double>(loop.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : loop) C += (p - c) * (p - c).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const Eigen::Vector3d ev = es.eigenvalues();
+  return {ev(2) > 0 ? std::sqrt(std::max(0.0, ev(1)) / ev(2)) : 0.0,
+          std::abs(es.eigenvectors().col(0).dot((eye - c).normalized()))};
+}
+
 struct Runner {
   const HeldTrialSettings& s;
   sim::Workcell& w;
@@ -116,6 +134,10 @@ void HeldTrialSettings::validate() const {
   require(std::isfinite(depth_window_m) && depth_window_m >= 0, who, ": depth window must be >= 0");
   require(roi_half_px > 0 && detect_frames > 0 && average_frames > 0, who,
           ": ROI half size, detection and averaged frames must be > 0");
+  require(look_min_frames >= 1 && look_min_frames <= detect_frames, who, ": look_min_frames ",
+          look_min_frames, " must lie in [1, detect_frames = ", detect_frames, "]");
+  require(std::isfinite(look_agreement_m) && look_agreement_m > 0, who, ": look agreement ",
+          look_agreement_m, " must be > 0");
   require(std::isfinite(rim_tolerance_m) && rim_tolerance_m > 0 && std::isfinite(rim_reach_m) &&
               rim_reach_m > 0,
           who, ": rim tolerance and reach must be > 0");
@@ -302,22 +324,41 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   const Eigen::Vector3d robot_point(w.robot().base().translation().x(),
                                     w.robot().base().translation().y(), s.hold_position.z());
   detect::BoundaryGraspPlanner planner(h2, robot_point, cam_pos, s.boundary);
+  auto reachable = [&](const detect::BoundaryGrasp& g) {
+    Eigen::Isometry3d before = g.pre_grasp;
+    before.translation() -= s.boundary_standoff_m * g.approach;
+    const sim::SimRobot& arm = w.robot();
+    return arm.reachable(h2, before) && arm.reachable(h2, g.pre_grasp) &&
+           arm.reachable(h2, g.grasp);
+  };
   std::vector<double> times;
-  // The trial's detection is the latest frame's that found an opening (the robot acts on its
-  // latest valid detection; the boundary grasp planner has seen every such frame), else the last
-  // frame's; scored against the true rim at that frame.
-  detect::HeldDetection last, used;
+  // The trial's detection, scored against the true rim at its frame: of the look's frames that
+  // found an opening, the one whose 1 cm points agree (within look_agreement_m) with the most
+  // others — ties: the latest (one frame's cycle can close across a fold that the others' do
+  // not) —, else the look's last frame. The boundary grasp planner sees the frames that agree
+  // with it, in order (4.3.3: segments over several frames).
+  struct OkFrame {
+    int frame = 0;
+    detect::HeldDetection detection;
+    std::vector<Eigen::Vector3d> rim;
+    std::optional<sim::KinectCapture> capture;
+  };
+  std::vector<OkFrame> look_ok;  // the look's frames with a detection
+  detect::HeldDetection used;
   std::vector<Eigen::Vector3d> used_rim;
   std::optional<sim::KinectCapture> used_cap;
   vision::DepthAverager avg(s.average_frames);
   BinaryImage robot_px;
-  // A look that found no opening in any frame is followed by another from a turned hold
-  // (re-presentation): the holding hand turns about the vertical by ±retry_turn_deg, ±2·… in
-  // turn, settles, and the detection starts over (averaging, the planner's previous segment).
+  // A look is the answer when its chosen frame has look_min_frames − 1 agreeing others; else
+  // (and when no frame found an opening) the next look from a turned hold (re-presentation):
+  // the holding hand turns about the vertical by ±retry_turn_deg, ±2·… in turn, settles, and the
+  // detection starts over (averaging, the planner's segments). The last look is the answer
+  // whatever it found.
   const int frames_per_look = s.average_frames - 1 + s.detect_frames;
+  bool accepted = false;
   for (int k = 0; k < frames_per_look * (s.detect_retries + 1); ++k) {
     if (k > 0 && k % frames_per_look == 0) {
-      if (t.frames_ok > 0) break;
+      if (accepted) break;
       const int look = k / frames_per_look;
       const double angle =
           (look % 2 == 1 ? 1.0 : -1.0) * ((look + 1) / 2) * s.retry_turn_deg * kPi / 180;
@@ -329,7 +370,6 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
       }
       w.step(s.hold_settle_s);
       avg.reset();
-      planner.reset();
       t.looks = look + 1;
     }
     w.step(kFramePeriod);
@@ -363,28 +403,58 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
           for (int du = -2; du <= 2; ++du)
             if (robot_px.contains(u + du, v + dv)) robot_px(u + du, v + dv) = 1;
       }
-    last = detect::detect_held(avg.mean(), cam, ho, &robot_px);
-    times.push_back(last.total_ms);
-    const bool ok = last.status == detect::HeldStatus::Ok;
-    if (ok) {
-      ++t.frames_ok;
-      auto reachable = [&](const detect::BoundaryGrasp& g) {
-        Eigen::Isometry3d before = g.pre_grasp;
-        before.translation() -= s.boundary_standoff_m * g.approach;
-        const sim::SimRobot& arm = w.robot();
-        return arm.reachable(h2, before) && arm.reachable(h2, g.pre_grasp) &&
-               arm.reachable(h2, g.grasp);
-      };
-      t.boundary = s.boundary_reach_check ? planner.update(last.abcm_points, reachable)
-                                          : planner.update(last.abcm_points);
-    }
+    detect::HeldDetection det = detect::detect_held(avg.mean(), cam, ho, &robot_px);
+    times.push_back(det.total_ms);
+    const bool ok = det.status == detect::HeldStatus::Ok;
     const int frame = k % frames_per_look - (s.average_frames - 1);
-    if (ok || (frame == s.detect_frames - 1 && t.frames_ok == 0)) {
-      used = last;
+    HeldTrial::LookFrame& lf = t.frames.emplace_back();
+    lf.look = t.looks - 1;
+    lf.frame = frame;
+    lf.ok = ok;
+    if (frame == 0) look_ok.clear();
+    if (ok) {
+      OkFrame& of = look_ok.emplace_back();
+      of.frame = frame;
+      of.rim = r.truth_rim();
+      lf.length_m = det.length_m;
+      lf.convex_ratio = det.convex_ratio;
+      lf.rim_error_m = mean_distance_to_closed_polyline(det.abcm_points, of.rim);
+      lf.rim_coverage_m = mean_distance_to_closed_polyline(of.rim, det.abcm_points);
+      const LoopShape sh = loop_shape(det.abcm_points, cam_pos);
+      lf.openness = sh.openness;
+      lf.facing = sh.facing;
+      for (std::size_t i = 0; i + 1 < look_ok.size(); ++i)
+        lf.agreement_m.push_back(
+            detect::loop_disagreement_m(det.abcm_points, look_ok[i].detection.abcm_points));
+      of.detection = std::move(det);
+      if (keep_frame) of.capture = cap;
+    }
+    if (frame < s.detect_frames - 1) continue;
+    // The look's last frame: its answer.
+    t.frames_ok = static_cast<int>(look_ok.size());
+    if (look_ok.empty()) {
+      used = std::move(det);
       used_rim = r.truth_rim();
       t.detection_frame = frame;
       if (keep_frame) used_cap = cap;
+      continue;
     }
+    std::vector<std::vector<Eigen::Vector3d>> loops;
+    for (const OkFrame& o : look_ok) loops.push_back(o.detection.abcm_points);
+    const detect::FrameConsensus c = detect::frame_consensus(loops, s.look_agreement_m);
+    const std::size_t best = static_cast<std::size_t>(c.index);
+    planner.reset();
+    for (std::size_t i = 0; i < loops.size(); ++i)
+      if (i == best || detect::loop_disagreement_m(loops[i], loops[best]) <= s.look_agreement_m)
+        t.boundary =
+            s.boundary_reach_check ? planner.update(loops[i], reachable) : planner.update(loops[i]);
+    OkFrame& chosen = look_ok[best];
+    used = std::move(chosen.detection);
+    used_rim = std::move(chosen.rim);
+    t.detection_frame = chosen.frame;
+    used_cap = std::move(chosen.capture);
+    t.support = c.support;
+    accepted = c.support >= s.look_min_frames;
   }
   std::sort(times.begin(), times.end());
   t.detect_ms = times[times.size() / 2];
@@ -422,16 +492,10 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     t.detection = used;
     t.truth_rim = rim;
   }
-  {  // How open the true rim hangs: √(λ₂/λ₁) of its points' 3-D PCA (a slit: ≈ 0).
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const auto& p : rim) c += p;
-    c /= static_cast<double>(rim.size());
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (const auto& p : rim) C += (p - c) * (p - c).transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    const Eigen::Vector3d ev = es.eigenvalues();
-    t.rim_openness = ev(2) > 0 ? std::sqrt(std::max(0.0, ev(1)) / ev(2)) : 0.0;
-    t.rim_facing = std::abs(es.eigenvectors().col(0).dot((cam_pos - c).normalized()));
+  {
+    const LoopShape sh = loop_shape(rim, cam_pos);
+    t.rim_openness = sh.openness;
+    t.rim_facing = sh.facing;
   }
   auto failure = [&](const std::string& what) {
     if (t.rim_visible < 0.5) return std::string("occluded");
@@ -511,6 +575,7 @@ std::string to_json(const HeldTrial& t) {
                     {"frames_ok", t.frames_ok},
                     {"looks", t.looks},
                     {"frame", t.detection_frame},
+                    {"support", t.support},
                     {"rim_visible", t.rim_visible},
                     {"rim_openness", t.rim_openness},
                     {"rim_facing", t.rim_facing},
@@ -519,6 +584,19 @@ std::string to_json(const HeldTrial& t) {
                     {"detect_ms", t.detect_ms},
                     {"search_complete", t.search_complete},
                     {"message", t.detection_message}};
+  json frames = json::array();
+  for (const auto& f : t.frames)
+    frames.push_back({{"look", f.look},
+                      {"frame", f.frame},
+                      {"ok", f.ok},
+                      {"length_m", f.length_m},
+                      {"convex_ratio", f.convex_ratio},
+                      {"rim_error_m", f.rim_error_m},
+                      {"rim_coverage_m", f.rim_coverage_m},
+                      {"openness", f.openness},
+                      {"facing", f.facing},
+                      {"agreement_m", f.agreement_m}});
+  j["detection"]["frames"] = frames;
   json cands = json::array();
   for (const auto& c : t.candidates)
     cands.push_back({{"length_m", c.length_m},

@@ -50,7 +50,61 @@ DepthImage two_rings() {
   });
 }
 
+// A circle of radius 0.08 m in the plane z = 1 around (cx, 0): n points, or an arc of it.
+std::vector<Eigen::Vector3d> rim_loop(double cx, int n = 50, double arc = 2 * M_PI) {
+  std::vector<Eigen::Vector3d> p;
+  for (int i = 0; i < n; ++i) {
+    const double a = arc * i / n;
+    p.emplace_back(cx + 0.08 * std::cos(a), 0.08 * std::sin(a), 1.0);
+  }
+  return p;
+}
+
 }  // namespace
+
+TEST(FrameConsensus, LoopDisagreementIsTheLargerMeanDistance) {
+  const auto whole = rim_loop(0), shifted = rim_loop(0.01);
+  EXPECT_LT(loop_disagreement_m(whole, whole), 1e-12);
+  // Shifted 1 cm sideways: each circle's points lie 0–1 cm from the other (mean 2/π cm).
+  EXPECT_NEAR(loop_disagreement_m(whole, shifted), 0.02 / M_PI, 5e-4);
+  EXPECT_DOUBLE_EQ(loop_disagreement_m(whole, shifted), loop_disagreement_m(shifted, whole));
+  // A third of the rim closed by its chord (a cycle across a fold): its points lie on the rim,
+  // but the rest of the rim is far from it — so the two disagree.
+  const auto piece = rim_loop(0, 20, 2 * M_PI / 3);
+  EXPECT_GT(loop_disagreement_m(piece, whole), 0.04);
+  EXPECT_THROW(loop_disagreement_m(whole, {Eigen::Vector3d::Zero()}), InvalidArgument);
+}
+
+TEST(FrameConsensus, TrustsTheLoopMostFramesAgreeWithTheLatestOnTies) {
+  // Three frames see the rim, the latest sees a cycle across a fold: the third frame wins.
+  const auto piece = rim_loop(0, 20, 2 * M_PI / 3);
+  FrameConsensus c = frame_consensus({rim_loop(0), rim_loop(0.002), rim_loop(0.001), piece}, 0.02);
+  EXPECT_EQ(c.index, 2);
+  EXPECT_EQ(c.support, 3);
+  // No two agree: the latest, alone.
+  c = frame_consensus({rim_loop(0), rim_loop(0.2), rim_loop(0.4)}, 0.02);
+  EXPECT_EQ(c.index, 2);
+  EXPECT_EQ(c.support, 1);
+  // Two pairs: the later pair's latest.
+  c = frame_consensus({rim_loop(0), rim_loop(0.001), rim_loop(0.3), rim_loop(0.301)}, 0.02);
+  EXPECT_EQ(c.index, 3);
+  EXPECT_EQ(c.support, 2);
+  c = frame_consensus({rim_loop(0)}, 0.02);
+  EXPECT_EQ(c.index, 0);
+  EXPECT_EQ(c.support, 1);
+  // A looser tolerance lets the piece agree with the rim (its disagreement is ~5 cm).
+  c = frame_consensus({rim_loop(0), piece}, 0.2);
+  EXPECT_EQ(c.index, 1);
+  EXPECT_EQ(c.support, 2);
+}
+
+TEST(FrameConsensus, BadInputIsNamed) {
+  EXPECT_THROW(frame_consensus({}, 0.02), InvalidArgument);
+  EXPECT_THROW(frame_consensus({rim_loop(0)}, 0.0), InvalidArgument);
+  EXPECT_THROW(frame_consensus({rim_loop(0)}, std::nan("")), InvalidArgument);
+  EXPECT_THROW(frame_consensus({{Eigen::Vector3d::Zero()}}, 0.02), InvalidArgument);
+  EXPECT_THROW(frame_consensus({rim_loop(0), {Eigen::Vector3d::Zero()}}, 0.02), InvalidArgument);
+}
 
 TEST(DetectHeld, FindsTheConvexRimNotTheValley) {
   const HeldDetection h = detect_held(rim_and_valley(), cam());

@@ -23,11 +23,23 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   EXPECT_TRUE(t.v1_towards_opening);
   EXPECT_TRUE(t.initial.found);
   EXPECT_GT(t.initial.width_v1_end, t.initial.width_other_end);
-  // Detection: the cycle is the rim (both mean distances within 3 cm). All four frames find it:
-  // the trial's detection is the latest that did (frame 3).
+  // Detection: the cycle is the rim (both mean distances within 3 cm). All four frames find it
+  // and agree: the trial's detection is the latest of them (frame 3), at the first look.
   EXPECT_TRUE(t.detected) << t.detection_failure;
   EXPECT_EQ(t.frames_ok, 4);
+  EXPECT_EQ(t.support, 4);
   EXPECT_EQ(t.detection_frame, 3);
+  EXPECT_EQ(t.looks, 1);
+  ASSERT_EQ(t.frames.size(), 4U);
+  for (std::size_t i = 0; i < t.frames.size(); ++i) {
+    const HeldTrial::LookFrame& f = t.frames[i];
+    EXPECT_EQ(f.look, 0);
+    EXPECT_EQ(f.frame, static_cast<int>(i));
+    EXPECT_TRUE(f.ok);
+    EXPECT_LT(f.rim_error_m, s.rim_tolerance_m);
+    ASSERT_EQ(f.agreement_m.size(), i);  // with each earlier ok frame
+    for (double d : f.agreement_m) EXPECT_LE(d, s.look_agreement_m);
+  }
   EXPECT_GT(t.rim_visible, 0.8);
   // Seen at a grazing angle (the rim's plane ~15° off the camera ray) and still found: the inside
   // of the cap shows as a depth jump.
@@ -59,6 +71,29 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   EXPECT_EQ(j["seed"].get<int>(), 3);
   for (const char* k : {"initial", "detection", "boundary"}) EXPECT_TRUE(j[k]["ok"].get<bool>());
   EXPECT_EQ(j["detection"]["frame"].get<int>(), t.detection_frame);
+  EXPECT_EQ(j["detection"]["support"].get<int>(), 4);
+  EXPECT_EQ(j["detection"]["frames"].size(), 4U);
+}
+
+TEST(HeldTrial, ALookWhoseFramesDisagreeIsNotTheAnswer) {
+  // Seed 5's first look: frames 1–3 find the rim, frame 0 a cycle 5 cm off it; the answer is the
+  // latest of the three (support 3). Asked for 4 agreeing frames, the robot looks again.
+  HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
+  s.detect_retries = 1;
+  const HeldTrial a = run_held_trial(s, 5);
+  EXPECT_EQ(a.looks, 1);
+  EXPECT_EQ(a.support, 3);
+  EXPECT_EQ(a.detection_frame, 3);
+  EXPECT_TRUE(a.detected) << a.detection_failure;
+  ASSERT_EQ(a.frames.size(), 4U);
+  // The disagreeing frame was wrong: its cycle misses part of the rim.
+  EXPECT_GT(std::max(a.frames[0].rim_error_m, a.frames[0].rim_coverage_m), s.rim_tolerance_m);
+  EXPECT_GT(a.frames[3].agreement_m.at(0), s.look_agreement_m);
+  s.look_min_frames = 4;
+  const HeldTrial b = run_held_trial(s, 5);
+  EXPECT_EQ(b.looks, 2);
+  ASSERT_EQ(b.frames.size(), 8U);
+  EXPECT_EQ(b.frames[4].look, 1);
 }
 
 TEST(HeldTrial, DeterministicAndScoredAgainstTheTruth) {
@@ -130,6 +165,10 @@ TEST(HeldTrial, BadSettings) {
       {[](auto& s) { s.opening = "sleeve"; }, "no opening 'sleeve'"},
       {[](auto& s) { s.detect_frames = 0; }, "detection"},
       {[](auto& s) { s.edge_on_facing = 1.5; }, "edge-on facing 1.5"},
+      {[](auto& s) { s.look_min_frames = 0; }, "look_min_frames 0"},
+      {[](auto& s) { s.look_min_frames = 5; },
+       "look_min_frames 5 must lie in [1, detect_frames = 4]"},
+      {[](auto& s) { s.look_agreement_m = 0; }, "look agreement 0"},
   };
   for (const auto& [set, what] : cases) {
     HeldTrialSettings s;

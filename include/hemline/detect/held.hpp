@@ -100,6 +100,23 @@ double convexity_ratio(const std::vector<Eigen::Vector2i>& chain, const DepthIma
 HeldDetection detect_held(const DepthImage& depth, const Camera& camera,
                           const HeldOptions& options = {}, const BinaryImage* exclude = nullptr);
 
+/// How far apart two detected loops (e.g. two frames' abcm_points) are: the larger of the two
+/// mean distances, each loop's points to the other's closed polyline (a piece of a rim is near
+/// the whole rim, not the whole rim near it). @throws InvalidArgument for a loop of < 2 points.
+double loop_disagreement_m(const std::vector<Eigen::Vector3d>& a,
+                           const std::vector<Eigen::Vector3d>& b);
+
+struct FrameConsensus {
+  int index = -1;   ///< the loop with the most others within the tolerance (ties: the latest)
+  int support = 0;  ///< loops within the tolerance of it, itself included
+};
+/// Which of several frames' detections to trust (a frame's cycle can close across a fold that
+/// the other frames' do not): the one most others agree with (loop_disagreement_m ≤
+/// tolerance_m). @throws InvalidArgument for no loops, a tolerance ≤ 0 or not finite, or a loop
+/// of < 2 points.
+FrameConsensus frame_consensus(const std::vector<std::vector<Eigen::Vector3d>>& loops,
+                               double tolerance_m);
+
 /// The detection as JSON (status, graph and cycle counts, the selected cycle in pixels, the 3-D
 /// boundary and ABCM points, timings).
 std::string to_json(const HeldDetection& d);

@@ -92,6 +92,13 @@ struct HeldTrialSettings {
   /// sets 4 for the knit cap).
   int detect_retries = 0;
   double retry_turn_deg = 45;
+  /// Frames agree when the larger of the two mean distances between their 1 cm points (each
+  /// set's to the other's closed loop) is at most look_agreement_m. A look's answer is its ok
+  /// frame with the most agreeing others (ties: the latest); the look is taken when that frame
+  /// has look_min_frames − 1 agreeing others, else the robot looks again while retries last (the
+  /// last look is taken whatever it found). 1 = the first look with any detection.
+  int look_min_frames = 1;
+  double look_agreement_m = 0.02;
   detect::BoundaryGraspOptions boundary;
   double boundary_standoff_m = 0.03;  ///< the other hand comes to the pre-grasp from this far back
   /// The planner passes over boundary segments whose stand-off, pre-grasp or grasp pose the
@@ -146,12 +153,26 @@ struct HeldTrial {
   /// when the true rim hung as a slit (rim_openness < collapsed_openness), else edge_on_ when the
   /// camera saw its plane nearly edge-on (rim_facing < edge_on_facing)
   std::string detection_failure;
-  int frames_ok = 0;  ///< frames with a detection (status ok)
+  int frames_ok = 0;  ///< frames of the trial's look with a detection (status ok)
   int looks = 1;      ///< looks taken (1 + the re-presentations)
-  /// The frame (0 … detect_frames − 1) whose detection is the trial's: the latest with status
-  /// ok, else the last
+  /// Every detection frame of every look, scored against the true rim at that frame.
+  struct LookFrame {
+    int look = 0, frame = 0;
+    bool ok = false;  ///< status ok
+    double length_m = 0, convex_ratio = 0;
+    double rim_error_m = -1, rim_coverage_m = -1;  ///< as below (−1: no detection)
+    /// the detected loop's openness and facing, as rim_openness and rim_facing below
+    double openness = 0, facing = 0;
+    /// symmetric mean distance of its points to those of each earlier ok frame of the look
+    std::vector<double> agreement_m;
+  };
+  std::vector<LookFrame> frames;
+  /// The frame (0 … detect_frames − 1) of the trial's look whose detection is the trial's: of
+  /// those with status ok, the one that agrees with the most others (ties: the latest), else the
+  /// last
   int detection_frame = 0;
-  double rim_visible = 0;   ///< share of the true rim's particles seen (last frame)
+  int support = 0;         ///< ok frames of the look agreeing with it, itself included (0: none ok)
+  double rim_visible = 0;  ///< share of the true rim's particles seen (last frame)
   double rim_openness = 0;  ///< √(λ₂/λ₁) of the true rim's points (1 round, 0 a slit)
   /// |cos| of the angle between the true rim's normal (its points' least principal axis) and the
   /// ray from the rim's centre to the camera: 1 = the opening faces the camera, 0 = edge-on
