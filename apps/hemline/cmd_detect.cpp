@@ -6,15 +6,19 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/core/robot.hpp"
 #include "hemline/detect/figures.hpp"
+#include "hemline/detect/grasp.hpp"
 #include "hemline/detect/held.hpp"
 #include "hemline/detect/spread.hpp"
 #include "hemline/io/image_io.hpp"
 #include "hemline/io/sequence.hpp"
 #include "hemline/sim/spread_scenes.hpp"
+#include "hemline/vision/depth_edges.hpp"
 
 namespace hemline::cli {
 
@@ -158,21 +162,37 @@ void add_detect(CLI::App& app) {
   // detect held
   {
     auto* cmd = detect->add_subcommand(
-        "held", "The opening of a garment held up before the camera (thesis 4.3.2) in one frame");
+        "held",
+        "The opening of a garment held up before the camera (thesis 4.3.2) in one or several "
+        "frames, and the other hand's boundary grasp (4.3.3)");
     struct Opts {
       std::string input, out = "out/detect-held";
-      int frame = 0;
+      int frame = 0, frames = 1;
       double length = 0, length_weight = 0, length_tolerance = 0.5;
       std::vector<int> roi;
       int average = 1;
       int normal_range = 2;
       double threshold = 0.89;
       double jump_factor = 0;
+      double agreement = 0.02;
+      int consensus = 3;
+      std::string hand;
+      std::vector<double> robot_point{-0.62, 0.0, 0.32};
     };
     auto o = std::make_shared<Opts>();
     cmd->add_option("SEQUENCE", o->input, "Recorded sequence directory (hemline-sequence)")
         ->required();
-    cmd->add_option("--frame", o->frame, "Frame index (default 0)");
+    cmd->add_option("--frame", o->frame, "Frame index (default 0): the last frame detected on");
+    cmd->add_option("--frames", o->frames,
+                    "Detect on this many consecutive frames ending at --frame (default 1); the "
+                    "answer is the frame most of them agree with when --consensus do, else the "
+                    "latest with an opening");
+    cmd->add_option("--agreement", o->agreement,
+                    "Two frames' cycles agree when the larger mean distance between their 1 cm "
+                    "points is at most this (m; default 0.02)");
+    cmd->add_option("--consensus", o->consensus,
+                    "Frames (the answer included) that must agree for the consensus to outvote "
+                    "the latest frame (default 3)");
     cmd->add_option("--length", o->length, "Expected opening circumference (m; 0 = any)");
     cmd->add_option(
         "--length-tolerance", o->length_tolerance,
@@ -182,23 +202,34 @@ void add_detect(CLI::App& app) {
                     "0 = the best ratio, the thesis)");
     cmd->add_option("--roi", o->roi, "Region of interest u0 v0 u1 v1 (pixels)")->expected(4);
     cmd->add_option("--average", o->average,
-                    "Average the depth of this many frames ending at --frame (motion-aware)");
+                    "Each detection on the motion-aware mean depth of this many frames ending at "
+                    "it");
     cmd->add_option("--normal-range", o->normal_range, "Normal from points this many px away");
     cmd->add_option("--threshold", o->threshold, "Edge where the mean normal cosine is below");
     cmd->add_option("--jump-factor", o->jump_factor,
                     "Depth jumps > this times the depth split surfaces (0 = the plain detector)");
+    cmd->add_option("--hand", o->hand,
+                    "Plan the boundary grasp (4.3.3) for this hand (left or right) over the frames "
+                    "that agree with the answer; default: no grasp")
+        ->check(CLI::IsMember({"left", "right"}));
+    cmd->add_option("--robot-point", o->robot_point,
+                    "Where the robot looks from, for the grasp's clockwise order (world, m; "
+                    "default -0.62 0 0.32: the workcell's robot base at the held trial's hold "
+                    "height)")
+        ->expected(3);
     cmd->add_option("--out", o->out, "Output directory (JSON + pictures)");
     cmd->callback([o] {
       const io::SequenceReader seq(o->input);
-      require(o->average >= 1 && o->average <= o->frame + 1, "--average ", o->average,
-              " must lie in [1, frame + 1]");
       require(o->frame >= 0 && static_cast<std::size_t>(o->frame) < seq.size(), o->input,
               ": frame ", o->frame, " out of range (", seq.size(), " frames)");
-      const Frame f = seq.frame(o->frame);
-      require(f.depth.size() == f.cloud.size(), o->input, ": frame ", o->frame,
-              " has no depth image");
-      vision::DepthAverager avg(o->average);
-      for (int k = o->frame - o->average + 1; k <= o->frame; ++k) avg.add(seq.frame(k).depth);
+      require(o->frames >= 1, "--frames ", o->frames, " must be >= 1");
+      require(o->average >= 1, "--average ", o->average, " must be >= 1");
+      require(o->frame - o->frames - o->average + 2 >= 0, "--frames ", o->frames, " and --average ",
+              o->average, " need frames from ", o->frame - o->frames - o->average + 2,
+              " on; the sequence starts at 0 (frames + "
+              "average - 1 must be <= frame + 1 = ",
+              o->frame + 1, ")");
+      require(o->consensus >= 1, "--consensus ", o->consensus, " must be >= 1");
       detect::HeldOptions opts;
       opts.expected_length_m = o->length;
       opts.length_tolerance = o->length_tolerance;
@@ -207,16 +238,84 @@ void add_detect(CLI::App& app) {
       opts.edges.threshold = o->threshold;
       opts.edges.jump_factor = o->jump_factor;
       if (!o->roi.empty()) opts.roi = detect::PixelBox{o->roi[0], o->roi[1], o->roi[2], o->roi[3]};
-      const detect::HeldDetection h = detect::detect_held(avg.mean(), f.camera, opts);
+      opts.validate("hemline detect held");
+      // Each frame's detection (on the mean of the --average frames ending at it).
+      struct Detected {
+        int frame;
+        Frame f;
+        detect::HeldDetection h;
+      };
+      std::vector<Detected> all;
+      vision::DepthAverager avg(o->average);
+      const int first = o->frame - o->frames + 1;
+      for (int k = first - o->average + 1; k <= o->frame; ++k) {
+        Frame f = seq.frame(k);
+        require(f.depth.size() == f.cloud.size() && f.depth.size() > 0, o->input, ": frame ", k,
+                " has no depth image");
+        avg.add(f.depth);
+        if (k < first) continue;
+        detect::HeldDetection h = detect::detect_held(avg.mean(), f.camera, opts);
+        all.push_back({k, std::move(f), std::move(h)});
+      }
+      // The answer: the consensus of the frames that found an opening, or the latest of them.
+      std::vector<std::size_t> ok;
+      std::vector<std::vector<Eigen::Vector3d>> loops;
+      for (std::size_t i = 0; i < all.size(); ++i)
+        if (all[i].h.status == detect::HeldStatus::Ok) {
+          ok.push_back(i);
+          loops.push_back(all[i].h.abcm_points);
+        }
+      std::size_t answer = all.size() - 1;
+      std::vector<std::size_t> agreeing;
+      if (!ok.empty()) {
+        const detect::FrameConsensus c = detect::frame_consensus(loops, o->agreement);
+        const std::size_t best =
+            c.support >= o->consensus ? static_cast<std::size_t>(c.index) : loops.size() - 1;
+        answer = ok[best];
+        for (std::size_t i = 0; i < loops.size(); ++i)
+          if (i == best || detect::loop_disagreement_m(loops[i], loops[best]) <= o->agreement)
+            agreeing.push_back(i);
+      }
+      const Detected& d = all[answer];
+      std::optional<detect::BoundaryGrasp> grasp;
+      if (!o->hand.empty() && !agreeing.empty()) {
+        const Eigen::Vector3d robot(o->robot_point[0], o->robot_point[1], o->robot_point[2]);
+        detect::BoundaryGraspPlanner planner(parse_hand(o->hand), robot,
+                                             d.f.camera.X_world_camera().translation());
+        for (std::size_t i : agreeing) grasp = planner.update(loops[i]);
+      }
       const fs::path dir = o->out;
       fs::create_directories(dir);
-      // Fig. 4.11: edges, thinned edges, the selected cycle over the colour image.
-      detect::write_held_figure(dir / "steps.png", f, h);
-      std::ofstream(dir / "detection.json") << detect::to_json(h) << "\n";
-      std::cout << "status " << detect::to_string(h.status)
-                << (h.message.empty() ? "" : " (" + h.message + ")") << "; " << h.cycles
-                << " cycles" << (h.search_complete ? "" : " (limit reached)") << "; time "
-                << h.total_ms << " ms; wrote " << o->out << "/{detection.json,steps.png}\n";
+      // Figs. 4.11 / 4.14: edges, thinned edges, the selected cycle and the grasp over the colour.
+      detect::write_held_figure(dir / "steps.png", d.f, d.h, {},
+                                grasp && grasp->found ? &*grasp : nullptr);
+      std::ofstream(dir / "detection.json") << detect::to_json(d.h) << "\n";
+      json frames = json::array();
+      for (const Detected& x : all)
+        frames.push_back({{"frame", x.frame},
+                          {"status", detect::to_string(x.h.status)},
+                          {"length_m", x.h.length_m},
+                          {"convex_ratio", x.h.convex_ratio},
+                          {"total_ms", x.h.total_ms}});
+      json look = {{"frames", frames},
+                   {"answer_frame", d.frame},
+                   {"support", agreeing.size()},
+                   {"agreement_m", o->agreement},
+                   {"consensus", o->consensus}};
+      if (grasp) look["grasp"] = json::parse(detect::to_json(*grasp));
+      std::ofstream(dir / "look.json") << look.dump(1) << "\n";
+      std::cout << "status " << detect::to_string(d.h.status)
+                << (d.h.message.empty() ? "" : " (" + d.h.message + ")") << "; frame " << d.frame
+                << " (" << ok.size() << " of " << all.size() << " frames found an opening, "
+                << agreeing.size() << " agree); " << d.h.cycles << " cycles"
+                << (d.h.search_complete ? "" : " (limit reached)") << "; time " << d.h.total_ms
+                << " ms";
+      if (!o->hand.empty())
+        std::cout << "; grasp " << (grasp && grasp->found ? "found" : "none")
+                  << (grasp && !grasp->found && !grasp->message.empty()
+                          ? " (" + grasp->message + ")"
+                          : "");
+      std::cout << "; wrote " << o->out << "/{detection.json,look.json,steps.png}\n";
     });
   }
 

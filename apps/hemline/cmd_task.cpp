@@ -64,6 +64,7 @@ void add_task(CLI::App& app) {
     bool straight_approach = false;
     int retries = -1;
     int look_min_frames = -1;
+    int consensus_frames = -1;
     double look_agreement = -1;
     std::optional<std::string> cloth_contact;
     double length_tolerance = -1;
@@ -113,10 +114,13 @@ void add_task(CLI::App& app) {
                   "Looks again from a hold turned by ±45°, ±90°, … while no frame found an "
                   "opening, up to this many times (0 = one look, the thesis's protocol; default: "
                   "the trial's: 4 for the knit cap, else 0)");
+  cmd->add_option("--consensus-frames", o->consensus_frames,
+                  "A look's answer is the frame most of its frames agree with when this many do "
+                  "(itself included), else its latest frame with an opening (default: the "
+                  "trial's 3; 1 = always the consensus, 5 = always the latest)");
   cmd->add_option("--look-frames", o->look_min_frames,
-                  "A look is the answer when this many of its frames found openings that agree "
-                  "with its latest one (else the robot looks again while --retries last; default: "
-                  "the trial's)");
+                  "A look is taken when this many of its frames agree with its answer (else the "
+                  "robot looks again while --retries last; default: the trial's 1)");
   cmd->add_option("--look-agreement", o->look_agreement,
                   "... agree: the larger mean distance between their 1 cm points is at most this "
                   "(m; default: the trial's)");
@@ -158,6 +162,7 @@ void add_task(CLI::App& app) {
       if (o->straight_approach) st.free_approach = false;
       if (o->retries >= 0) st.detect_retries = o->retries;
       if (o->look_min_frames >= 0) st.look_min_frames = o->look_min_frames;
+      if (o->consensus_frames >= 0) st.consensus_frames = o->consensus_frames;
       if (o->look_agreement >= 0) st.look_agreement_m = o->look_agreement;
       if (o->cloth_contact) st.cloth_contact = *o->cloth_contact;
       if (o->length_tolerance >= 0) st.held.length_tolerance = o->length_tolerance;

@@ -199,6 +199,23 @@ def test_detect_held_writes_steps_and_says_what_it_found(tmp_path, spread_sequen
     assert (out / "steps.png").stat().st_size > 0
     bad = run("detect", "held", seq, "--frame", "0", "--average", "2", check=False)
     assert bad.returncode != 0 and "--average" in bad.stderr
+    # Two frames, the answer and the boundary grasp for the left hand (when a cycle was found).
+    out2 = tmp_path / "held2"
+    p = run("detect", "held", seq, "--frame", "1", "--frames", "2", "--normal-range", "4",
+            "--threshold", "0.8", "--hand", "left", "--out", out2)
+    look = json.loads((out2 / "look.json").read_text())
+    assert [f["frame"] for f in look["frames"]] == [0, 1]
+    assert look["answer_frame"] in (0, 1)
+    n_ok = sum(f["status"] == "ok" for f in look["frames"])
+    assert (look["support"] >= 1) == (n_ok > 0) and look["support"] <= n_ok
+    assert ("grasp" in look) == (n_ok > 0)
+    assert f"{n_ok} of 2 frames found an opening" in p.stdout
+    bad = run("detect", "held", seq, "--frame", "1", "--frames", "3", check=False)
+    assert bad.returncode != 0 and "--frames 3" in bad.stderr
+    bad = run("detect", "held", seq, "--frames", "0", check=False)
+    assert bad.returncode != 0 and "--frames 0" in bad.stderr
+    bad = run("detect", "held", seq, "--hand", "middle", check=False)
+    assert bad.returncode != 0 and "middle" in bad.stderr
 
 
 def test_task_held_writes_trials_table_figures_and_resumes(tmp_path):

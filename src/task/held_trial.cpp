@@ -136,6 +136,9 @@ void HeldTrialSettings::validate() const {
           ": ROI half size, detection and averaged frames must be > 0");
   require(look_min_frames >= 1 && look_min_frames <= detect_frames, who, ": look_min_frames ",
           look_min_frames, " must lie in [1, detect_frames = ", detect_frames, "]");
+  require(consensus_frames >= 1 && consensus_frames <= detect_frames + 1, who,
+          ": consensus_frames ", consensus_frames,
+          " must lie in [1, detect_frames + 1 = ", detect_frames + 1, "]");
   require(std::isfinite(look_agreement_m) && look_agreement_m > 0, who, ": look agreement ",
           look_agreement_m, " must be > 0");
   require(std::isfinite(rim_tolerance_m) && rim_tolerance_m > 0 && std::isfinite(rim_reach_m) &&
@@ -334,9 +337,10 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   std::vector<double> times;
   // The trial's detection, scored against the true rim at its frame: of the look's frames that
   // found an opening, the one whose 1 cm points agree (within look_agreement_m) with the most
-  // others — ties: the latest (one frame's cycle can close across a fold that the others' do
-  // not) —, else the look's last frame. The boundary grasp planner sees the frames that agree
-  // with it, in order (4.3.3: segments over several frames).
+  // others (ties: the latest) if at least consensus_frames agree with it (one frame's cycle can
+  // close across a fold that the others' do not), else the latest of them; the look's last
+  // frame if none found one. The boundary grasp planner sees the frames that agree with it, in
+  // order (4.3.3: segments over several frames).
   struct OkFrame {
     int frame = 0;
     detect::HeldDetection detection;
@@ -442,19 +446,22 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     std::vector<std::vector<Eigen::Vector3d>> loops;
     for (const OkFrame& o : look_ok) loops.push_back(o.detection.abcm_points);
     const detect::FrameConsensus c = detect::frame_consensus(loops, s.look_agreement_m);
-    const std::size_t best = static_cast<std::size_t>(c.index);
+    const std::size_t best =
+        c.support >= s.consensus_frames ? static_cast<std::size_t>(c.index) : loops.size() - 1;
     planner.reset();
+    t.support = 0;
     for (std::size_t i = 0; i < loops.size(); ++i)
-      if (i == best || detect::loop_disagreement_m(loops[i], loops[best]) <= s.look_agreement_m)
+      if (i == best || detect::loop_disagreement_m(loops[i], loops[best]) <= s.look_agreement_m) {
+        ++t.support;
         t.boundary =
             s.boundary_reach_check ? planner.update(loops[i], reachable) : planner.update(loops[i]);
+      }
     OkFrame& chosen = look_ok[best];
     used = std::move(chosen.detection);
     used_rim = std::move(chosen.rim);
     t.detection_frame = chosen.frame;
     used_cap = std::move(chosen.capture);
-    t.support = c.support;
-    accepted = c.support >= s.look_min_frames;
+    accepted = t.support >= s.look_min_frames;
   }
   std::sort(times.begin(), times.end());
   t.detect_ms = times[times.size() / 2];

@@ -77,7 +77,8 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
 
 TEST(HeldTrial, ALookWhoseFramesDisagreeIsNotTheAnswer) {
   // Seed 5's first look: frames 1–3 find the rim, frame 0 a cycle 5 cm off it; the answer is the
-  // latest of the three (support 3). Asked for 4 agreeing frames, the robot looks again.
+  // latest of the three (support 3: the consensus, and the latest). Asked for 4 agreeing frames,
+  // the robot looks again.
   HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
   s.detect_retries = 1;
   const HeldTrial a = run_held_trial(s, 5);
@@ -169,6 +170,9 @@ TEST(HeldTrial, BadSettings) {
       {[](auto& s) { s.look_min_frames = 5; },
        "look_min_frames 5 must lie in [1, detect_frames = 4]"},
       {[](auto& s) { s.look_agreement_m = 0; }, "look agreement 0"},
+      {[](auto& s) { s.consensus_frames = 0; }, "consensus_frames 0"},
+      {[](auto& s) { s.consensus_frames = 6; },
+       "consensus_frames 6 must lie in [1, detect_frames + 1 = 5]"},
   };
   for (const auto& [set, what] : cases) {
     HeldTrialSettings s;

@@ -94,11 +94,15 @@ struct HeldTrialSettings {
   double retry_turn_deg = 45;
   /// Frames agree when the larger of the two mean distances between their 1 cm points (each
   /// set's to the other's closed loop) is at most look_agreement_m. A look's answer is its ok
-  /// frame with the most agreeing others (ties: the latest); the look is taken when that frame
-  /// has look_min_frames − 1 agreeing others, else the robot looks again while retries last (the
-  /// last look is taken whatever it found). 1 = the first look with any detection.
-  int look_min_frames = 1;
+  /// frame with the most agreeing frames (detect::frame_consensus; ties: the latest) when at
+  /// least consensus_frames agree with it, itself included (3 of the 4 frames: the latest frame
+  /// is outvoted only by a majority), else its latest ok frame (detect_frames + 1 = always the
+  /// latest, 1 = always the consensus). The look is taken when look_min_frames agree with its
+  /// answer, else the robot looks again while retries last (the last look is taken whatever it
+  /// found; 1 = the first look with any detection).
   double look_agreement_m = 0.02;
+  int consensus_frames = 3;
+  int look_min_frames = 1;
   detect::BoundaryGraspOptions boundary;
   double boundary_standoff_m = 0.03;  ///< the other hand comes to the pre-grasp from this far back
   /// The planner passes over boundary segments whose stand-off, pre-grasp or grasp pose the
@@ -168,8 +172,7 @@ struct HeldTrial {
   };
   std::vector<LookFrame> frames;
   /// The frame (0 … detect_frames − 1) of the trial's look whose detection is the trial's: of
-  /// those with status ok, the one that agrees with the most others (ties: the latest), else the
-  /// last
+  /// those with status ok, the consensus (consensus_frames agree) or the latest, else the last
   int detection_frame = 0;
   int support = 0;         ///< ok frames of the look agreeing with it, itself included (0: none ok)
   double rim_visible = 0;  ///< share of the true rim's particles seen (last frame)
