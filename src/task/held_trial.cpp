@@ -136,9 +136,7 @@ void HeldTrialSettings::validate() const {
           ": ROI half size, detection and averaged frames must be > 0");
   require(look_min_frames >= 1 && look_min_frames <= detect_frames, who, ": look_min_frames ",
           look_min_frames, " must lie in [1, detect_frames = ", detect_frames, "]");
-  require(consensus_frames >= 1 && consensus_frames <= detect_frames + 1, who,
-          ": consensus_frames ", consensus_frames,
-          " must lie in [1, detect_frames + 1 = ", detect_frames + 1, "]");
+  require(consensus_frames >= 1, who, ": consensus_frames ", consensus_frames, " must be >= 1");
   require(std::isfinite(look_agreement_m) && look_agreement_m > 0, who, ": look agreement ",
           look_agreement_m, " must be > 0");
   require(std::isfinite(rim_tolerance_m) && rim_tolerance_m > 0 && std::isfinite(rim_reach_m) &&

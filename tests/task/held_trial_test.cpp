@@ -171,8 +171,6 @@ TEST(HeldTrial, BadSettings) {
        "look_min_frames 5 must lie in [1, detect_frames = 4]"},
       {[](auto& s) { s.look_agreement_m = 0; }, "look agreement 0"},
       {[](auto& s) { s.consensus_frames = 0; }, "consensus_frames 0"},
-      {[](auto& s) { s.consensus_frames = 6; },
-       "consensus_frames 6 must lie in [1, detect_frames + 1 = 5]"},
   };
   for (const auto& [set, what] : cases) {
     HeldTrialSettings s;

@@ -96,8 +96,8 @@ struct HeldTrialSettings {
   /// set's to the other's closed loop) is at most look_agreement_m. A look's answer is its ok
   /// frame with the most agreeing frames (detect::frame_consensus; ties: the latest) when at
   /// least consensus_frames agree with it, itself included (3 of the 4 frames: the latest frame
-  /// is outvoted only by a majority), else its latest ok frame (detect_frames + 1 = always the
-  /// latest, 1 = always the consensus). The look is taken when look_min_frames agree with its
+  /// is outvoted only by a majority), else its latest ok frame (more than detect_frames = always
+  /// the latest, 1 = always the consensus). The look is taken when look_min_frames agree with its
   /// answer, else the robot looks again while retries last (the last look is taken whatever it
   /// found; 1 = the first look with any detection).
   double look_agreement_m = 0.02;
