@@ -305,6 +305,21 @@ void bind_detect(py::module_& m) {
       "Of several frames' detected loops, the one most others agree with (loop_disagreement <= "
       "tolerance_m; ties: the latest): {'index', 'support' (itself included)}.");
   m.def(
+      "look_answer",
+      [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& loops,
+         double tolerance_m, int consensus_frames) {
+        std::vector<std::vector<Eigen::Vector3d>> l;
+        for (const auto& a : loops) l.push_back(points_from(a, "look_answer"));
+        const detect::LookAnswer a = detect::look_answer(l, tolerance_m, consensus_frames);
+        py::dict d;
+        d["index"] = a.index;
+        d["agreeing"] = a.agreeing;
+        return d;
+      },
+      py::arg("loops"), py::arg("tolerance_m") = 0.02, py::arg("consensus_frames") = 3,
+      "A look's answer from its frames' loops: frame_consensus's frame if consensus_frames agree "
+      "with it, else the latest: {'index', 'agreeing' (the frames within the tolerance of it)}.");
+  m.def(
       "held_trial",
       [](const std::string& garment, std::uint64_t seed) {
         const task::HeldTrial t =

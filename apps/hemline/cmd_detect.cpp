@@ -230,6 +230,8 @@ void add_detect(CLI::App& app) {
               "average - 1 must be <= frame + 1 = ",
               o->frame + 1, ")");
       require(o->consensus >= 1, "--consensus ", o->consensus, " must be >= 1");
+      require(std::isfinite(o->agreement) && o->agreement > 0, "--agreement ", o->agreement,
+              " must be > 0");
       detect::HeldOptions opts;
       opts.expected_length_m = o->length;
       opts.length_tolerance = o->length_tolerance;
@@ -266,15 +268,11 @@ void add_detect(CLI::App& app) {
           loops.push_back(all[i].h.abcm_points);
         }
       std::size_t answer = all.size() - 1;
-      std::vector<std::size_t> agreeing;
+      std::vector<int> agreeing;  // indices into loops
       if (!ok.empty()) {
-        const detect::FrameConsensus c = detect::frame_consensus(loops, o->agreement);
-        const std::size_t best =
-            c.support >= o->consensus ? static_cast<std::size_t>(c.index) : loops.size() - 1;
-        answer = ok[best];
-        for (std::size_t i = 0; i < loops.size(); ++i)
-          if (i == best || detect::loop_disagreement_m(loops[i], loops[best]) <= o->agreement)
-            agreeing.push_back(i);
+        const detect::LookAnswer a = detect::look_answer(loops, o->agreement, o->consensus);
+        answer = ok[static_cast<std::size_t>(a.index)];
+        agreeing = a.agreeing;
       }
       const Detected& d = all[answer];
       std::optional<detect::BoundaryGrasp> grasp;
@@ -282,7 +280,7 @@ void add_detect(CLI::App& app) {
         const Eigen::Vector3d robot(o->robot_point[0], o->robot_point[1], o->robot_point[2]);
         detect::BoundaryGraspPlanner planner(parse_hand(o->hand), robot,
                                              d.f.camera.X_world_camera().translation());
-        for (std::size_t i : agreeing) grasp = planner.update(loops[i]);
+        for (int i : agreeing) grasp = planner.update(loops[static_cast<std::size_t>(i)]);
       }
       const fs::path dir = o->out;
       fs::create_directories(dir);

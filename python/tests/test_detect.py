@@ -153,6 +153,10 @@ def test_frame_consensus_trusts_the_loop_most_frames_agree_with():
     c = hemline.frame_consensus([rim(0), rim(0.002), rim(0.001), piece])
     assert c == {"index": 2, "support": 3}
     assert hemline.frame_consensus([rim(0), piece], 0.2) == {"index": 1, "support": 2}
+    assert hemline.look_answer([rim(0), rim(0.002), rim(0.001), piece]) == {
+        "index": 2, "agreeing": [0, 1, 2]}
+    assert hemline.look_answer([rim(0), rim(0.002), rim(0.001), piece], consensus_frames=4) == {
+        "index": 3, "agreeing": [3]}
     with pytest.raises(ValueError, match="no loops"):
         hemline.frame_consensus([])
     with pytest.raises(ValueError, match="tolerance"):

@@ -338,6 +338,20 @@ FrameConsensus frame_consensus(const std::vector<std::vector<Eigen::Vector3d>>& 
   return c;
 }
 
+LookAnswer look_answer(const std::vector<std::vector<Eigen::Vector3d>>& loops, double tolerance_m,
+                       int consensus_frames) {
+  require(consensus_frames >= 1, "look_answer: consensus_frames ", consensus_frames,
+          " must be >= 1");
+  const FrameConsensus c = frame_consensus(loops, tolerance_m);
+  LookAnswer a;
+  a.index = c.support >= consensus_frames ? c.index : static_cast<int>(loops.size()) - 1;
+  const auto& best = loops[static_cast<std::size_t>(a.index)];
+  for (std::size_t i = 0; i < loops.size(); ++i)
+    if (static_cast<int>(i) == a.index || loop_disagreement_m(loops[i], best) <= tolerance_m)
+      a.agreeing.push_back(static_cast<int>(i));
+  return a;
+}
+
 std::string to_json(const HeldDetection& h) {
   using nlohmann::json;
   json j{{"status", to_string(h.status)},

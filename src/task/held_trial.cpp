@@ -443,17 +443,15 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     }
     std::vector<std::vector<Eigen::Vector3d>> loops;
     for (const OkFrame& o : look_ok) loops.push_back(o.detection.abcm_points);
-    const detect::FrameConsensus c = detect::frame_consensus(loops, s.look_agreement_m);
-    const std::size_t best =
-        c.support >= s.consensus_frames ? static_cast<std::size_t>(c.index) : loops.size() - 1;
+    const detect::LookAnswer answer =
+        detect::look_answer(loops, s.look_agreement_m, s.consensus_frames);
+    const std::size_t best = static_cast<std::size_t>(answer.index);
     planner.reset();
-    t.support = 0;
-    for (std::size_t i = 0; i < loops.size(); ++i)
-      if (i == best || detect::loop_disagreement_m(loops[i], loops[best]) <= s.look_agreement_m) {
-        ++t.support;
-        t.boundary =
-            s.boundary_reach_check ? planner.update(loops[i], reachable) : planner.update(loops[i]);
-      }
+    for (int i : answer.agreeing) {
+      const auto& l = loops[static_cast<std::size_t>(i)];
+      t.boundary = s.boundary_reach_check ? planner.update(l, reachable) : planner.update(l);
+    }
+    t.support = static_cast<int>(answer.agreeing.size());
     OkFrame& chosen = look_ok[best];
     used = std::move(chosen.detection);
     used_rim = std::move(chosen.rim);

@@ -98,6 +98,26 @@ TEST(FrameConsensus, TrustsTheLoopMostFramesAgreeWithTheLatestOnTies) {
   EXPECT_EQ(c.support, 2);
 }
 
+TEST(FrameConsensus, LookAnswerTakesTheConsensusOnlyWhenEnoughAgree) {
+  const auto piece = rim_loop(0, 20, 2 * M_PI / 3);
+  // Three of four agree: with consensus_frames 3 their latest (2) is the answer, the piece left
+  // out; with 4 the latest frame (the piece) is, alone.
+  const std::vector<std::vector<Eigen::Vector3d>> loops{rim_loop(0), rim_loop(0.002),
+                                                        rim_loop(0.001), piece};
+  LookAnswer a = look_answer(loops, 0.02, 3);
+  EXPECT_EQ(a.index, 2);
+  EXPECT_EQ(a.agreeing, (std::vector<int>{0, 1, 2}));
+  a = look_answer(loops, 0.02, 4);
+  EXPECT_EQ(a.index, 3);
+  EXPECT_EQ(a.agreeing, (std::vector<int>{3}));
+  // Two early frames agree on one cycle, the latest finds another: 2 agreeing outvote it only
+  // with consensus_frames ≤ 2.
+  const std::vector<std::vector<Eigen::Vector3d>> two{rim_loop(0.3), rim_loop(0.301), rim_loop(0)};
+  EXPECT_EQ(look_answer(two, 0.02, 2).index, 1);
+  EXPECT_EQ(look_answer(two, 0.02, 3).index, 2);
+  EXPECT_THROW(look_answer(two, 0.02, 0), InvalidArgument);
+}
+
 TEST(FrameConsensus, BadInputIsNamed) {
   EXPECT_THROW(frame_consensus({}, 0.02), InvalidArgument);
   EXPECT_THROW(frame_consensus({rim_loop(0)}, 0.0), InvalidArgument);

@@ -117,6 +117,16 @@ struct FrameConsensus {
 FrameConsensus frame_consensus(const std::vector<std::vector<Eigen::Vector3d>>& loops,
                                double tolerance_m);
 
+struct LookAnswer {
+  int index = -1;             ///< the frame to act on
+  std::vector<int> agreeing;  ///< the frames within the tolerance of it, itself included, in order
+};
+/// A look's answer from its frames' detected loops: frame_consensus's frame if at least
+/// `consensus_frames` agree with it (a majority outvotes the latest frame), else the latest
+/// frame. @throws InvalidArgument as frame_consensus, or for consensus_frames < 1.
+LookAnswer look_answer(const std::vector<std::vector<Eigen::Vector3d>>& loops, double tolerance_m,
+                       int consensus_frames);
+
 /// The detection as JSON (status, graph and cycle counts, the selected cycle in pixels, the 3-D
 /// boundary and ABCM points, timings).
 std::string to_json(const HeldDetection& d);
