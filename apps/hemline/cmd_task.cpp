@@ -123,7 +123,7 @@ void add_task(CLI::App& app) {
                   "robot looks again while --retries last; default: the trial's 1)");
   cmd->add_option("--look-agreement", o->look_agreement,
                   "... agree: the larger mean distance between their 1 cm points is at most this "
-                  "(m; default: the trial's)");
+                  "(m; default: the trial's 0.02)");
   cmd->add_flag("--straight-approach", o->straight_approach,
                 "Boundary grasp: the free hand goes to the stand-off on a straight line (default: "
                 "a joint-space move; the last 10 cm are straight either way)");

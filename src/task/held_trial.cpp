@@ -435,6 +435,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     // The look's last frame: its answer.
     t.frames_ok = static_cast<int>(look_ok.size());
     if (look_ok.empty()) {
+      t.support = 0;
       used = std::move(det);
       used_rim = r.truth_rim();
       t.detection_frame = frame;

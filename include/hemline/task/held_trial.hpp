@@ -167,7 +167,7 @@ struct HeldTrial {
     double rim_error_m = -1, rim_coverage_m = -1;  ///< as below (−1: no detection)
     /// the detected loop's openness and facing, as rim_openness and rim_facing below
     double openness = 0, facing = 0;
-    /// symmetric mean distance of its points to those of each earlier ok frame of the look
+    /// detect::loop_disagreement_m with each earlier ok frame of the look, in order
     std::vector<double> agreement_m;
   };
   std::vector<LookFrame> frames;
