@@ -32,6 +32,15 @@ std::vector<Eigen::Vector3d> points_from(
   return p;
 }
 
+// A list of N x 3 arrays (e.g. several frames' detected loops).
+std::vector<std::vector<Eigen::Vector3d>> loops_from(
+    const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& loops,
+    const char* what) {
+  std::vector<std::vector<Eigen::Vector3d>> l;
+  for (const auto& a : loops) l.push_back(points_from(a, what));
+  return l;
+}
+
 py::object json_of(const std::string& s) {
   return py::module_::import("json").attr("loads")(s);
 }
@@ -293,9 +302,8 @@ void bind_detect(py::module_& m) {
       "frame_consensus",
       [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& loops,
          double tolerance_m) {
-        std::vector<std::vector<Eigen::Vector3d>> l;
-        for (const auto& a : loops) l.push_back(points_from(a, "frame_consensus"));
-        const detect::FrameConsensus c = detect::frame_consensus(l, tolerance_m);
+        const detect::FrameConsensus c =
+            detect::frame_consensus(loops_from(loops, "frame_consensus"), tolerance_m);
         py::dict d;
         d["index"] = c.index;
         d["support"] = c.support;
@@ -308,9 +316,8 @@ void bind_detect(py::module_& m) {
       "look_answer",
       [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& loops,
          double tolerance_m, int consensus_frames) {
-        std::vector<std::vector<Eigen::Vector3d>> l;
-        for (const auto& a : loops) l.push_back(points_from(a, "look_answer"));
-        const detect::LookAnswer a = detect::look_answer(l, tolerance_m, consensus_frames);
+        const detect::LookAnswer a =
+            detect::look_answer(loops_from(loops, "look_answer"), tolerance_m, consensus_frames);
         py::dict d;
         d["index"] = a.index;
         d["agreeing"] = a.agreeing;

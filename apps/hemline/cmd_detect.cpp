@@ -226,8 +226,7 @@ void add_detect(CLI::App& app) {
       require(o->average >= 1, "--average ", o->average, " must be >= 1");
       require(o->frame - o->frames - o->average + 2 >= 0, "--frames ", o->frames, " and --average ",
               o->average, " need frames from ", o->frame - o->frames - o->average + 2,
-              " on; the sequence starts at 0 (frames + "
-              "average - 1 must be <= frame + 1 = ",
+              " on; the sequence starts at 0 (frames + average - 1 must be <= frame + 1 = ",
               o->frame + 1, ")");
       require(o->consensus >= 1, "--consensus ", o->consensus, " must be >= 1");
       require(std::isfinite(o->agreement) && o->agreement > 0, "--agreement ", o->agreement,
