@@ -163,7 +163,7 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
   const std::size_t n = static_cast<std::size_t>(W) * H;
   const float nan = std::nanf("");
   RenderResult& r = out.truth;
-  render(scene, camera_, r, threads);
+  render(scene, camera_, r, threads, RenderChannels{settings_.truth_normals});
 
   // Output buffers, reused when their sizes match.
   if (out.shadow.size() != n) out.shadow = BinaryImage(W, H, 0);

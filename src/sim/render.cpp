@@ -51,9 +51,12 @@ struct Raster {
   int width, row0, row1;  // rows [row0, row1)
 };
 
-// Rasterises one camera-space triangle (all z ≥ near) into rows [row0, row1).
+// Rasterises one camera-space triangle (all z ≥ near) into rows [row0, row1), unless `cull`
+// (RenderMesh::closed, or 0) says it faces away from the camera. With fx, fy > 0 the image-space
+// area has the sign of det[p0 p1 p2] = n · p0, negative for a triangle whose counter-clockwise
+// side faces the camera.
 void raster_triangle(const std::array<Eigen::Vector3d, 3>& p, const Raster& r, ZBuffer& zb,
-                     std::uint64_t id) {
+                     std::uint64_t id, int cull) {
   double sx[3], sy[3], w[3];
   for (int i = 0; i < 3; ++i) {
     w[i] = 1.0 / p[i].z();
@@ -61,7 +64,7 @@ void raster_triangle(const std::array<Eigen::Vector3d, 3>& p, const Raster& r, Z
     sy[i] = r.fy * p[i].y() * w[i] + r.cy;
   }
   const double area = (sx[1] - sx[0]) * (sy[2] - sy[0]) - (sy[1] - sy[0]) * (sx[2] - sx[0]);
-  if (!(std::abs(area) > 1e-12)) return;
+  if (!(std::abs(area) > 1e-12) || cull * area > 0) return;
   // Clamp in floating point first (vertices near the near plane project far outside).
   const double xmin = std::clamp(std::min({sx[0], sx[1], sx[2]}), -1.0, r.width + 1.0);
   const double xmax = std::clamp(std::max({sx[0], sx[1], sx[2]}), -1.0, r.width + 1.0);
@@ -117,10 +120,10 @@ void raster_triangle(const std::array<Eigen::Vector3d, 3>& p, const Raster& r, Z
 
 // Clips a camera-space triangle against z = near and rasterises the pieces.
 void clip_and_raster(const std::array<Eigen::Vector3d, 3>& p, const Raster& r, ZBuffer& zb,
-                     std::uint64_t id) {
+                     std::uint64_t id, int cull) {
   const int inside = (p[0].z() >= kNear) + (p[1].z() >= kNear) + (p[2].z() >= kNear);
   if (inside == 3) {
-    raster_triangle(p, r, zb, id);
+    raster_triangle(p, r, zb, id, cull);
     return;
   }
   if (inside == 0) return;
@@ -133,7 +136,7 @@ void clip_and_raster(const std::array<Eigen::Vector3d, 3>& p, const Raster& r, Z
     if (ia) poly[n++] = a;
     if (ia != ib) poly[n++] = a + (b - a) * ((kNear - a.z()) / (b.z() - a.z()));
   }
-  for (int k = 1; k + 1 < n; ++k) raster_triangle({poly[0], poly[k], poly[k + 1]}, r, zb, id);
+  for (int k = 1; k + 1 < n; ++k) raster_triangle({poly[0], poly[k], poly[k + 1]}, r, zb, id, cull);
 }
 
 // Camera-space vertices of every mesh.
@@ -174,9 +177,17 @@ const ZBuffer& zbuffer(const RenderScene& scene, const std::vector<std::vector<V
   thread_local std::vector<std::vector<std::array<float, 2>>> yrange_scratch;
   auto& yrange = yrange_scratch;
   yrange.resize(scene.meshes.size());
+  // Back-face culling per mesh: only for closed meshes seen from outside, here wholly beyond the
+  // near plane (so neither containing the camera nor cut open by the clipping).
+  thread_local std::vector<int> cull_scratch;
+  auto& cull = cull_scratch;
+  cull.assign(scene.meshes.size(), 0);
   for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
     const auto& v = cam[m];
     const auto& tris = scene.meshes[m].triangles;
+    if (scene.meshes[m].closed != 0 &&
+        std::all_of(v.begin(), v.end(), [](const Vec3f& x) { return x.z() > kNear; }))
+      cull[m] = scene.meshes[m].closed;
     auto& yr = yrange[m];
     yr.resize(tris.size());
 #pragma omp parallel for schedule(static) num_threads(nthreads) if (tris.size() > 4096)
@@ -213,7 +224,7 @@ const ZBuffer& zbuffer(const RenderScene& scene, const std::vector<std::vector<V
         if (yr[t][1] < yn0 || yr[t][0] > yn1) continue;
         clip_and_raster({v[tris[t][0]].cast<double>(), v[tris[t][1]].cast<double>(),
                          v[tris[t][2]].cast<double>()},
-                        r, zb, (static_cast<std::uint64_t>(m) << 32) | t);
+                        r, zb, (static_cast<std::uint64_t>(m) << 32) | t, cull[m]);
       }
     }
   }
@@ -417,6 +428,7 @@ void RenderMesh::validate(const std::string& who) const {
           " element ids for ", n, " vertices");
   require(part_ids.empty() || part_ids.size() == n, w, ": ", part_ids.size(), " part ids for ", n,
           " vertices");
+  require(closed >= -1 && closed <= 1, w, ": closed ", closed, " must be -1, 0 or 1");
   texture.validate(w);
 }
 
@@ -429,7 +441,56 @@ RenderMesh render_mesh(const TriangleMesh& mesh, std::string name, std::uint32_t
   for (const auto& v : mesh.vertices) r.vertices.push_back(v.cast<float>());
   r.triangles = mesh.triangles;
   r.texture = texture;
+  r.closed = closed_orientation(r.vertices, r.triangles);
   return r;
+}
+
+int closed_orientation(const std::vector<Eigen::Vector3f>& vertices,
+                       const std::vector<Eigen::Vector3i>& triangles) {
+  if (triangles.empty()) return 0;
+  const std::size_t n = vertices.size();
+  // Directed edges (from << 32 | to), sorted: a closed, consistently wound surface has each one
+  // once and its reverse once.
+  std::vector<std::uint64_t> edges;
+  edges.reserve(3 * triangles.size());
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      if (a < 0 || b < 0 || static_cast<std::size_t>(a) >= n || static_cast<std::size_t>(b) >= n ||
+          a == b)
+        return 0;
+      edges.push_back(static_cast<std::uint64_t>(a) << 32 | static_cast<std::uint32_t>(b));
+    }
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return 0;
+  for (const std::uint64_t e : edges)
+    if (!std::binary_search(edges.begin(), edges.end(), (e << 32) | (e >> 32))) return 0;
+  // Components (union–find over the vertices) and the signed volume each one encloses.
+  std::vector<std::size_t> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = i;
+  auto root = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (const auto& t : triangles)
+    for (int k = 1; k < 3; ++k) parent[root(static_cast<std::size_t>(t[k]))] = root(t[0]);
+  std::vector<double> volume(n, 0.0);
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d a = vertices[t[0]].cast<double>(), b = vertices[t[1]].cast<double>(),
+                          c = vertices[t[2]].cast<double>();
+    volume[root(t[0])] += a.dot(b.cross(c));
+  }
+  int sign = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (root(i) != i || volume[i] == 0) continue;
+    const int s = volume[i] > 0 ? 1 : -1;
+    if (sign != 0 && s != sign) return 0;
+    sign = s;
+  }
+  // A component enclosing no volume (flat, degenerate) makes the orientation meaningless.
+  for (const auto& t : triangles)
+    if (volume[root(t[0])] == 0) return 0;
+  return sign;
 }
 
 std::size_t RenderScene::triangle_count() const {
@@ -460,13 +521,15 @@ void render_depth(const RenderScene& scene, const Camera& camera, DepthImage& de
   for (int i = 0; i < n; ++i) d[i] = zb.id[i] != kNoHit ? 1.0F / zb.z[i] : nan;
 }
 
-RenderResult render(const RenderScene& scene, const Camera& camera, int threads) {
+RenderResult render(const RenderScene& scene, const Camera& camera, int threads,
+                    RenderChannels channels) {
   RenderResult out;
-  render(scene, camera, out, threads);
+  render(scene, camera, out, threads, channels);
   return out;
 }
 
-void render(const RenderScene& scene, const Camera& camera, RenderResult& out, int threads) {
+void render(const RenderScene& scene, const Camera& camera, RenderResult& out, int threads,
+            RenderChannels channels) {
   scene.validate("render");
   const auto cam = to_camera(scene, camera);
   const ZBuffer& zb = zbuffer(scene, cam, camera, threads);
@@ -474,7 +537,12 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
   const int W = K.width, H = K.height;
   // Sized once; every pixel is written below (misses included), so no clearing pass.
   resize(out.depth, W, H, 0.0F);
-  resize(out.normal, W, H, Eigen::Vector3f(Eigen::Vector3f::Zero()));
+  if (channels.normal) {
+    resize(out.normal, W, H, Eigen::Vector3f(Eigen::Vector3f::Zero()));
+  } else {
+    out.normal = {};
+  }
+  Eigen::Vector3f* normal = channels.normal ? out.normal.data() : nullptr;
   resize(out.incidence, W, H, 0.0F);
   resize(out.color, W, H, Rgb8{});
   resize(out.object_id, W, H, 0U);
@@ -530,6 +598,11 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
   std::vector<PreparedTexture> textures;
   textures.reserve(scene.meshes.size());
   for (const auto& mesh : scene.meshes) textures.emplace_back(mesh.texture);
+  // Each column's normalised image coordinate, once (a division per pixel otherwise).
+  thread_local std::vector<float> du_scratch;
+  std::vector<float>& du = du_scratch;
+  du.resize(W);
+  for (int u = 0; u < W; ++u) du[u] = static_cast<float>((u - K.cx) / K.fx);
 #pragma omp parallel for schedule(dynamic, 8) num_threads(nthreads)
   for (int v = 0; v < H; ++v) {
     const float dv = static_cast<float>((v - K.cy) / K.fy);
@@ -538,7 +611,7 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
       const std::uint64_t id = zb.id[i];
       if (id == kNoHit) {
         out.depth.data()[i] = std::numeric_limits<float>::quiet_NaN();
-        out.normal.data()[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+        if (normal) normal[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
         out.color.data()[i] = Rgb8{0, 0, 0};
         out.incidence.data()[i] = 0;
         out.object_id.data()[i] = out.element_id.data()[i] = out.part_id.data()[i] = 0;
@@ -549,15 +622,14 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
       const Eigen::Vector3i& tri = mesh.triangles[t];
       const TriFrame& f = frames[m][t];
       const float z = 1.0F / zb.z[i];  // perspective-correct: exact for a planar triangle
-      const Eigen::Vector3f d(static_cast<float>((u - K.cx) / K.fx), dv, 1.0F);
+      const Eigen::Vector3f d(du[u], dv, 1.0F);
       const Eigen::Vector3f q = z * d - f.p0;
       const float b1 = std::clamp(f.g1.dot(q), 0.0F, 1.0F);
       const float b2 = std::clamp(f.g2.dot(q), 0.0F, 1.0F - b1);
       const float b0 = 1.0F - b1 - b2;
       const float nd = f.n.dot(d);
-      const Eigen::Vector3f n = nd > 0 ? Eigen::Vector3f(-f.n) : f.n;  // facing the camera
       out.depth.data()[i] = z;
-      out.normal.data()[i] = n;
+      if (normal) normal[i] = nd > 0 ? Eigen::Vector3f(-f.n) : f.n;  // facing the camera
       const auto& tcs = mesh.tex_coords.empty() ? mesh.vertices : mesh.tex_coords;
       const Eigen::Vector3f tc = b0 * tcs[tri[0]] + b1 * tcs[tri[1]] + b2 * tcs[tri[2]];
       const Rgb8 albedo = textures[m](tc);

@@ -89,6 +89,7 @@ void Workcell::build_static() {
       collider_id_.push_back(id);
       append(rm, shape_mesh(s, 48));
     }
+    rm.closed = closed_orientation(rm.vertices, rm.triangles);
     static_meshes_.meshes.push_back(std::move(rm));
   }
   candy_id_ = static_cast<std::uint32_t>(names_.size());
@@ -347,6 +348,7 @@ RenderScene Workcell::render_scene() const {
     rm.texture = Texture::solid(Rgb8{150, 155, 165});
     for (const auto& p : robot_->collision_primitives())
       if (const auto shape = primitive_shape(p)) append(rm, shape_mesh(*shape, 12));
+    rm.closed = closed_orientation(rm.vertices, rm.triangles);
     s.meshes.push_back(std::move(rm));
   }
   if (!candy_x_.empty()) {
@@ -360,6 +362,7 @@ RenderScene Workcell::render_scene() const {
       cm.element_ids.resize(cm.vertices.size(), static_cast<std::uint32_t>(i + 1));
       (void)before;
     }
+    cm.closed = closed_orientation(cm.vertices, cm.triangles);
     s.meshes.push_back(std::move(cm));
   }
   for (const auto& g : garments_) {

@@ -210,6 +210,23 @@ TEST(VirtualKinect, FrameIsAnOrdinaryFrameInTheWorld) {
   EXPECT_NEAR(e.frame.depth(320, 240), e.truth.depth(320, 240), 0.51 * q);
 }
 
+TEST(VirtualKinect, TruthNormalsOnRequest) {
+  const Pose X = VirtualKinect::looking_at({0, 0, 0}, 1.1, 45, 0);
+  RenderScene scene;
+  scene.meshes.push_back(render_mesh(shape_mesh(PlaneShape{}, 8, 3.0), "table", 4));
+  const KinectCapture plain = VirtualKinect(X).capture(scene, 3);
+  EXPECT_EQ(plain.truth.normal.size(), 0U);  // by default: no task reads them
+  KinectSettings s;
+  s.truth_normals = true;
+  const KinectCapture with = VirtualKinect(X, s).capture(scene, 3);
+  ASSERT_EQ(with.truth.normal.size(), with.truth.depth.size());
+  // The table's normal (world +z) in the camera frame, facing the camera.
+  const Eigen::Vector3d up = X.isometry().linear().transpose() * Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(with.truth.normal(320, 240).cast<double>().dot(up), 1.0, 1e-5);
+  EXPECT_EQ(with.raw, plain.raw);  // the measurement does not depend on it
+  EXPECT_EQ(with.truth.object_id, plain.truth.object_id);
+}
+
 TEST(VirtualKinect, BadSettingsAreRejected) {
   KinectSettings s;
   s.noise.min_range = 5;

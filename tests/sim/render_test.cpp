@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <map>
 #include <random>
 
 using namespace hemline;
@@ -214,4 +216,121 @@ TEST(Render, TexturesAndLabels) {
   scene.meshes[0].triangles.pop_back();
   scene.meshes[0].vertices[0].x() = NAN;
   EXPECT_THROW(render(scene, test_camera()), InvalidArgument);
+}
+
+TEST(Render, ClosedOrientationOfShapeMeshes) {
+  auto orientation = [](const TriangleMesh& m) {
+    const RenderMesh r = render_mesh(m, "m", 1);
+    EXPECT_EQ(r.closed, closed_orientation(r.vertices, r.triangles));
+    return r.closed;
+  };
+  // Spheres, ellipsoids, capsules and cylinders are wound counter-clockwise seen from outside;
+  // boxes (shape_mesh's face table) clockwise. Both are closed.
+  EXPECT_EQ(orientation(shape_mesh(SphereShape{}, 24)), 1);
+  EXPECT_EQ(orientation(shape_mesh(
+                EllipsoidShape{{0, 0, 1}, Eigen::Matrix3d::Identity(), {0.1, 0.2, 0.3}})),
+            1);
+  EXPECT_EQ(orientation(shape_mesh(CapsuleShape{{0, 0, 0}, {0.1, 0.2, 0.3}, 0.02})), 1);
+  const int cylinder = orientation(shape_mesh(CylinderShape{{0, 0, 0}, {0, 0.2, 0.1}, 0.03}));
+  EXPECT_NE(cylinder, 0);
+  EXPECT_EQ(orientation(shape_mesh(BoxShape{})), -1);
+  EXPECT_EQ(orientation(shape_mesh(PlaneShape{})), 0);  // open
+
+  TriangleMesh sphere = shape_mesh(SphereShape{}, 12);
+  TriangleMesh flipped = sphere;
+  for (auto& t : flipped.triangles) std::swap(t[1], t[2]);
+  EXPECT_EQ(orientation(flipped), -1);
+  TriangleMesh holed = sphere;
+  holed.triangles.pop_back();
+  EXPECT_EQ(orientation(holed), 0);  // an edge without its reverse
+  TriangleMesh twice = sphere;
+  twice.triangles.push_back(sphere.triangles.front());
+  EXPECT_EQ(orientation(twice), 0);  // an edge used twice in one direction
+  // Two components: the same winding keeps it, opposite windings make it 0.
+  auto joined = [](const TriangleMesh& a, const TriangleMesh& b) {
+    TriangleMesh m = a;
+    const int base = static_cast<int>(m.vertices.size());
+    for (const auto& v : b.vertices) m.vertices.push_back(v + Eigen::Vector3d(3, 0, 0));
+    for (const auto& t : b.triangles) m.triangles.emplace_back(t + Eigen::Vector3i::Constant(base));
+    return m;
+  };
+  EXPECT_EQ(orientation(joined(sphere, sphere)), 1);
+  EXPECT_EQ(orientation(joined(sphere, flipped)), 0);
+  // Closed but enclosing no volume: two back-to-back triangles.
+  TriangleMesh flat;
+  flat.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  flat.triangles = {{0, 1, 2}, {0, 2, 1}};
+  EXPECT_EQ(orientation(flat), 0);
+  EXPECT_EQ(closed_orientation({}, {}), 0);
+  EXPECT_EQ(closed_orientation(render_mesh(sphere, "s", 1).vertices, {{0, 1, 999}}), 0);
+
+  RenderScene scene;
+  scene.meshes.push_back(render_mesh(sphere, "s", 1));
+  scene.meshes[0].closed = 2;
+  EXPECT_THROW(render(scene, test_camera()), InvalidArgument);
+}
+
+// Back-face culling of closed meshes leaves every channel of the image unchanged, bit for bit —
+// including a mesh cut by the near plane and a camera inside a closed mesh, where it must not
+// cull — and a wrongly declared winding shows that triangles are skipped.
+TEST(Render, BackFaceCullingDoesNotChangeTheImage) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  RenderScene scene;
+  for (int i = 0; i < 12; ++i) {
+    const Eigen::Vector3d c(0.4 * U(rng), 0.3 * U(rng), 1.2 + 0.4 * U(rng));
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(3 * U(rng), Eigen::Vector3d(U(rng), U(rng), 1).normalized())
+            .toRotationMatrix();
+    const Shape s =
+        i % 3 == 0 ? Shape(SphereShape{c, 0.05 + 0.05 * std::abs(U(rng))})
+        : i % 3 == 1
+            ? Shape(BoxShape{Eigen::Isometry3d(Eigen::Translation3d(c) * Eigen::Isometry3d(R)),
+                             {0.08, 0.05, 0.03}})
+            : Shape(EllipsoidShape{c, R, {0.1, 0.04, 0.06}});
+    scene.meshes.push_back(render_mesh(shape_mesh(s, 20), "s" + std::to_string(i), i + 1));
+    ASSERT_NE(scene.meshes.back().closed, 0);
+  }
+  // A ball around the camera (seen from inside) and one cut by the near plane.
+  scene.meshes.push_back(render_mesh(shape_mesh(SphereShape{{0, 0, 0.5}, 3.0}, 24), "room", 20));
+  scene.meshes.push_back(
+      render_mesh(shape_mesh(SphereShape{{0.05, 0, 0.03}, 0.04}, 24), "near", 21));
+  RenderScene two_sided = scene;
+  for (auto& m : two_sided.meshes) m.closed = 0;
+  const Camera cam = test_camera(320, 240);
+  const RenderResult a = render(scene, cam, 2), b = render(two_sided, cam, 2);
+  EXPECT_EQ(a.object_id, b.object_id);
+  EXPECT_EQ(a.color, b.color);
+  EXPECT_EQ(a.element_id, b.element_id);
+  EXPECT_EQ(0, std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)));
+  EXPECT_EQ(0, std::memcmp(a.normal.data(), b.normal.data(), a.normal.size() * 12));
+  int room = 0, near = 0;
+  for (std::size_t i = 0; i < a.object_id.size(); ++i) {
+    room += a.object_id.pixels()[i] == 20;
+    near += a.object_id.pixels()[i] == 21;
+  }
+  EXPECT_GT(room, 1000);  // the inside of the ball is seen
+  EXPECT_GT(near, 1000);  // the inside of the cut ball is seen
+
+  // Declared the wrong way, a ball in front of the camera shows its far side.
+  RenderScene wrong;
+  wrong.meshes.push_back(render_mesh(shape_mesh(SphereShape{{0, 0, 1.0}, 0.2}, 24), "ball", 1));
+  const float front = render(wrong, cam, 1).depth(160, 120);
+  wrong.meshes[0].closed = -wrong.meshes[0].closed;
+  const float back = render(wrong, cam, 1).depth(160, 120);
+  EXPECT_NEAR(front, 0.8, 1e-3);
+  EXPECT_NEAR(back, 1.2, 1e-3);
+}
+
+TEST(Render, NormalsAreAChannelOnRequest) {
+  const RenderScene scene = random_triangles(5, 100);
+  const Camera cam = test_camera();
+  const RenderResult all = render(scene, cam, 2);
+  RenderResult some = all;
+  render(scene, cam, some, 2, RenderChannels{false});
+  EXPECT_EQ(some.normal.size(), 0U);
+  EXPECT_EQ(all.normal.size(), all.depth.size());
+  EXPECT_EQ(some.object_id, all.object_id);
+  EXPECT_EQ(some.color, all.color);
+  EXPECT_EQ(0, std::memcmp(some.depth.data(), all.depth.data(), all.depth.size() * sizeof(float)));
 }

@@ -50,14 +50,18 @@ struct KinectSettings {
   KinectDepthModel depth_model;
   KinectNoise noise;
   int threads = 0;  ///< ≤ 0: all hardware threads
+  /// Fill KinectCapture::truth.normal too (3.7 MB per 640 × 480 frame that no task reads; the
+  /// other truth channels always).
+  bool truth_normals = false;
   void validate(const std::string& who) const;
 };
 
 struct KinectCapture {
   Frame frame;        ///< noisy metric depth, registered colour, cloud (label = object id)
   RawDepthImage raw;  ///< raw 11-bit values (2047 = no measurement)
-  /// The exact render and the ground truth: depth (NaN = nothing), normals, noise-free colour,
-  /// object id (0 = nothing), element id (garment particle + 1), part id (opening index + 1).
+  /// The exact render and the ground truth: depth (NaN = nothing), normals (when
+  /// KinectSettings::truth_normals, else empty), incidence, noise-free colour, object id
+  /// (0 = nothing), element id (garment particle + 1), part id (opening index + 1).
   RenderResult truth;
   BinaryImage shadow;  ///< 1 where the projector's pattern does not reach a seen surface
 };

@@ -70,12 +70,27 @@ struct RenderMesh {
   std::vector<std::uint32_t> element_ids;   ///< per vertex (garment particle + 1), or empty (0)
   std::vector<std::uint32_t> part_ids;      ///< per vertex (opening index + 1), or empty (0)
   Texture texture;
+  /// +1 / −1: the triangles form closed surfaces wound counter-clockwise / clockwise seen from
+  /// outside (closed_orientation()); 0: an open or two-sided surface (cloth). Seen from outside —
+  /// the mesh wholly beyond the camera's near plane — a closed surface shows only the triangles
+  /// facing the camera, and the renderer skips the others (back-face culling; the image is the
+  /// same). render_mesh() sets it; code that moves the vertices other than rigidly must keep it
+  /// true or set 0.
+  int closed = 0;
   /// @throws InvalidArgument (naming `who` and the mesh) on non-finite vertices, indices out of
-  /// range, channel sizes ≠ vertex count, object_id 0 or an invalid texture.
+  /// range, channel sizes ≠ vertex count, object_id 0, `closed` ∉ {−1, 0, 1} or an invalid
+  /// texture.
   void validate(const std::string& who) const;
 };
 
-/// A mesh as a RenderMesh (vertex positions as float, no channels).
+/// +1 when `triangles` form closed surfaces (each edge used once in each direction) that all
+/// enclose a positive signed volume (counter-clockwise seen from outside), −1 when they all
+/// enclose a negative one, 0 otherwise (open or inconsistently wound surfaces, components that
+/// disagree, no triangles). O(n log n) in the triangles.
+int closed_orientation(const std::vector<Eigen::Vector3f>& vertices,
+                       const std::vector<Eigen::Vector3i>& triangles);
+
+/// A mesh as a RenderMesh (vertex positions as float, no channels, `closed` from the mesh).
 RenderMesh render_mesh(const TriangleMesh& mesh, std::string name, std::uint32_t object_id,
                        const Texture& texture = {});
 
@@ -104,11 +119,18 @@ struct RenderResult {
   LabelImage part_id;      ///< part id of the nearest triangle corner, 0 = none
 };
 
+/// Which optional channels of a RenderResult a render fills (the others always).
+struct RenderChannels {
+  bool normal = true;  ///< false: RenderResult::normal is left empty (0 × 0)
+};
+
 /// Renders `scene` seen by `camera`. `threads` ≤ 0: all hardware threads.
 /// @throws InvalidArgument for an invalid scene.
-RenderResult render(const RenderScene& scene, const Camera& camera, int threads = 0);
+RenderResult render(const RenderScene& scene, const Camera& camera, int threads = 0,
+                    RenderChannels channels = {});
 /// The same into `out`, reusing its memory when the sizes match (a frame loop allocates nothing).
-void render(const RenderScene& scene, const Camera& camera, RenderResult& out, int threads = 0);
+void render(const RenderScene& scene, const Camera& camera, RenderResult& out, int threads = 0,
+            RenderChannels channels = {});
 /// Depth only (no shading pass): the z-buffer's depth, perspective-correct, for shadow maps.
 DepthImage render_depth(const RenderScene& scene, const Camera& camera, int threads = 0);
 void render_depth(const RenderScene& scene, const Camera& camera, DepthImage& out, int threads = 0);
