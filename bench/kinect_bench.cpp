@@ -1,6 +1,6 @@
 // Virtual Kinect speed on a ~20k-triangle workcell scene (table, head, knit cap, candy),
 // 640 × 480, 2 threads:
-//   kinect_frame/hemline   one full capture: render (depth, normal, colour, labels), projector
+//   kinect_frame/hemline   one full capture: render (depth, colour, labels), projector
 //                          shadow map, noise, quantisation, dropout, cloud — the ≥ 100 frames/s
 //                          target of the workcell issue;
 //   render_full/hemline    the camera render of that capture alone (the rest is the projector's
@@ -70,10 +70,10 @@ void kinect_frame(benchmark::State& state) {
   KinectCapture c;  // reused from frame to frame, as in a recording loop
   for (auto _ : state) {
     k.capture(scene, ++seed, c);
-    valid = static_cast<int>(std::count_if(c.raw.pixels().begin(), c.raw.pixels().end(),
-                                           [](std::uint16_t r) { return r != 2047; }));
     benchmark::DoNotOptimize(c);
   }
+  valid = static_cast<int>(std::count_if(c.raw.pixels().begin(), c.raw.pixels().end(),
+                                         [](std::uint16_t r) { return r != 2047; }));
   state.counters["triangles"] = static_cast<double>(scene.triangle_count());
   state.counters["valid_pixels"] = valid;
 }
@@ -85,7 +85,8 @@ void depth_hemline(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(scene.triangle_count());
 }
 
-// The camera render alone (depth, normal, incidence, colour, labels), into a reused result.
+// The camera render alone (depth, normal, incidence, colour, labels), into a reused result (the
+// capture leaves the normals out).
 void render_hemline(benchmark::State& state) {
   const RenderScene scene = workcell_scene();
   const Camera cam(Intrinsics::from_fov(640, 480, 57, 43), kinect_pose());

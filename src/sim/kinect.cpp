@@ -324,9 +324,11 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
                                                     static_cast<float>((v - K.cy) * ify * z),
                                                     static_cast<float>(z)))
               : Eigen::Vector3f::Constant(nan);
-      f.color.data()[i] = f.cloud.rgb()[i] = r.color.data()[i];
-      f.cloud.label()[i] = r.object_id.data()[i];
     }
+    // Colour and labels are the render's, copied a row at a time.
+    std::copy_n(r.color.data() + row, W, f.color.data() + row);
+    std::copy_n(r.color.data() + row, W, f.cloud.rgb().data() + row);
+    std::copy_n(r.object_id.data() + row, W, f.cloud.label().data() + row);
   }
 }
 
