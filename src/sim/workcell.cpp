@@ -188,6 +188,11 @@ void Workcell::reset(std::uint64_t seed) {
     candy_x_.push_back(p);
     ++i;
   }
+  // Whether the robot's and the candy's meshes are closed, once: rigid motions of their parts
+  // do not change it, and the test costs milliseconds on the robot's ~14k triangles.
+  auto closed = [](const RenderMesh& m) { return closed_orientation(m.vertices, m.triangles); };
+  robot_closed_ = robot_ ? closed(robot_mesh()) : 0;
+  candy_closed_ = candy_x_.empty() ? 0 : closed(candy_mesh());
 }
 
 SimRobot& Workcell::robot() {
@@ -339,31 +344,37 @@ double Workcell::settle_motions(double max_s) {
   return time_ - t0;
 }
 
+RenderMesh Workcell::robot_mesh() const {
+  RenderMesh rm;
+  rm.name = "robot";
+  rm.object_id = kRobotId;
+  rm.texture = Texture::solid(Rgb8{150, 155, 165});
+  for (const auto& p : robot_->collision_primitives())
+    if (const auto shape = primitive_shape(p)) append(rm, shape_mesh(*shape, 12));
+  return rm;
+}
+
+RenderMesh Workcell::candy_mesh() const {
+  RenderMesh cm;
+  cm.name = "candy";
+  cm.object_id = candy_id_;
+  cm.texture = scene_.candy.texture;
+  for (std::size_t i = 0; i < candy_x_.size(); ++i) {
+    append(cm, shape_mesh(SphereShape{candy_x_[i], scene_.candy.radius}, 12));
+    cm.element_ids.resize(cm.vertices.size(), static_cast<std::uint32_t>(i + 1));
+  }
+  return cm;
+}
+
 RenderScene Workcell::render_scene() const {
   RenderScene s = static_meshes_;
   if (robot_) {
-    RenderMesh rm;
-    rm.name = "robot";
-    rm.object_id = kRobotId;
-    rm.texture = Texture::solid(Rgb8{150, 155, 165});
-    for (const auto& p : robot_->collision_primitives())
-      if (const auto shape = primitive_shape(p)) append(rm, shape_mesh(*shape, 12));
-    rm.closed = closed_orientation(rm.vertices, rm.triangles);
-    s.meshes.push_back(std::move(rm));
+    s.meshes.push_back(robot_mesh());
+    s.meshes.back().closed = robot_closed_;
   }
   if (!candy_x_.empty()) {
-    RenderMesh cm;
-    cm.name = "candy";
-    cm.object_id = candy_id_;
-    cm.texture = scene_.candy.texture;
-    for (std::size_t i = 0; i < candy_x_.size(); ++i) {
-      const std::size_t before = cm.vertices.size();
-      append(cm, shape_mesh(SphereShape{candy_x_[i], scene_.candy.radius}, 12));
-      cm.element_ids.resize(cm.vertices.size(), static_cast<std::uint32_t>(i + 1));
-      (void)before;
-    }
-    cm.closed = closed_orientation(cm.vertices, cm.triangles);
-    s.meshes.push_back(std::move(cm));
+    s.meshes.push_back(candy_mesh());
+    s.meshes.back().closed = candy_closed_;
   }
   for (const auto& g : garments_) {
     RenderMesh gm;

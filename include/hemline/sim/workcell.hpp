@@ -87,6 +87,8 @@ class Workcell {
   void step_candy(double h);
   void update_grasps();
   void move_contact_links();
+  RenderMesh robot_mesh() const;  ///< the robot's collision primitives, posed
+  RenderMesh candy_mesh() const;  ///< every candy, element id = candy index + 1
   SceneDescription scene_;
   std::unique_ptr<VirtualKinect> kinect_;
   std::unique_ptr<SimRobot> robot_;
@@ -96,7 +98,8 @@ class Workcell {
   std::vector<Eigen::Vector3d> candy_x_, candy_v_;
   std::vector<std::string> names_;
   std::uint32_t candy_id_ = 0;
-  RenderScene static_meshes_;  ///< table, floor, objects (posed once)
+  RenderScene static_meshes_;                ///< table, floor, objects (posed once)
+  int robot_closed_ = 0, candy_closed_ = 0;  ///< RenderMesh::closed of their meshes
   std::array<std::vector<HeldGrasp>, 2> held_;
   std::array<bool, 2> holding_{false, false};
   /// The robot primitives that collide with the garments (indices into
