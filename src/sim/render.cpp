@@ -518,7 +518,9 @@ void render_depth(const RenderScene& scene, const Camera& camera, DepthImage& de
   const float nan = std::nanf("");
   const int n = static_cast<int>(zb.z.size());
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
-  for (int i = 0; i < n; ++i) d[i] = zb.id[i] != kNoHit ? 1.0F / zb.z[i] : nan;
+  // A pixel was written iff its inverse depth is > 0 (the clear value; every surface beyond the
+  // near plane has 1/z > 0), so the ids need not be read.
+  for (int i = 0; i < n; ++i) d[i] = zb.z[i] > 0 ? 1.0F / zb.z[i] : nan;
 }
 
 RenderResult render(const RenderScene& scene, const Camera& camera, int threads,
