@@ -78,14 +78,16 @@ VirtualKinect::VirtualKinect(const Pose& X_world_camera, const KinectSettings& s
   camera_ = Camera(settings_.intrinsics, X_world_camera);
   Eigen::Isometry3d X = X_world_camera.isometry();
   X.translate(Eigen::Vector3d(settings_.baseline, 0, 0));
-  // The real projector's pattern covers the camera's whole view from min_range on; the projector
-  // camera is the depth camera's pixel grid widened by the largest disparity (b f / min_range).
+  // The real projector's pattern covers the camera's whole view from min_range on. A point seen
+  // at column u lies at column u − b f / z of the projector (rectified: in the same row), so the
+  // projector camera is the depth camera's pixel grid widened by the largest disparity
+  // (b f / min_range) on the side the points move to: the left for b > 0.
   Intrinsics P = settings_.intrinsics;
   const int margin =
       static_cast<int>(std::ceil(std::abs(settings_.baseline) * P.fx / settings_.noise.min_range)) +
       8;
-  P.width += 2 * margin;
-  P.cx += margin;
+  P.width += margin;
+  if (settings_.baseline > 0) P.cx += margin;
   projector_ = Camera(P, Pose(X_world_camera.parent(), "projector", X));
 
   // σ_z(z, θ) = base(z) + grazing(z) · g(θ); σ_L(θ); the quantisation q(z)²/12; raw → metres.

@@ -288,7 +288,7 @@ TEST(Render, BackFaceCullingDoesNotChangeTheImage) {
             ? Shape(BoxShape{Eigen::Isometry3d(Eigen::Translation3d(c) * Eigen::Isometry3d(R)),
                              {0.08, 0.05, 0.03}})
             : Shape(EllipsoidShape{c, R, {0.1, 0.04, 0.06}});
-    scene.meshes.push_back(render_mesh(shape_mesh(s, 20), "s" + std::to_string(i), i + 1));
+    scene.meshes.push_back(render_mesh(shape_mesh(s, 20), "shape", i + 1));
     ASSERT_NE(scene.meshes.back().closed, 0);
   }
   // A ball around the camera (seen from inside) and one cut by the near plane.
