@@ -384,6 +384,19 @@ struct PreparedTexture {
         inv_scale(static_cast<float>(1.0 / t.scale)),
         palette(t.palette.empty() ? &default_palette() : &t.palette),
         seed_hash(hash32(t.seed ^ 0x9e3779b9U)) {}
+  Eigen::Vector3i cells(const Eigen::Vector3f& tc) const {
+    Eigen::Vector3i c;
+    for (int i = 0; i < 3; ++i) {
+      const float x = tc[i] * inv_scale;
+      c[i] = std::abs(x) < 2e9F ? detail::floor_to_int(x) : 0;
+    }
+    return c;
+  }
+  Rgb8 patch(const Eigen::Vector3i& c) const {
+    std::uint32_t h = seed_hash;
+    for (int i = 0; i < 3; ++i) h = hash32(h ^ static_cast<std::uint32_t>(c[i]));
+    return (*palette)[(static_cast<std::uint64_t>(h) * palette->size()) >> 32];
+  }
   Rgb8 operator()(const Eigen::Vector3f& tc) const {
     switch (kind) {
       case TextureKind::Solid:
@@ -394,15 +407,8 @@ struct PreparedTexture {
                    ? color
                    : color2;
       }
-      case TextureKind::Patches: {
-        std::uint32_t h = seed_hash;
-        for (int i = 0; i < 3; ++i) {
-          const float x = tc[i] * inv_scale;
-          const int cell = std::abs(x) < 2e9F ? detail::floor_to_int(x) : 0;
-          h = hash32(h ^ static_cast<std::uint32_t>(cell));
-        }
-        return (*palette)[(static_cast<std::uint64_t>(h) * palette->size()) >> 32];
-      }
+      case TextureKind::Patches:
+        return patch(cells(tc));
     }
     return color;
   }
@@ -608,6 +614,9 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
 #pragma omp parallel for schedule(dynamic, 8) num_threads(nthreads)
   for (int v = 0; v < H; ++v) {
     const float dv = static_cast<float>((v - K.cy) / K.fy);
+    std::size_t last_mesh = ~std::size_t{0};
+    Eigen::Vector3i last_cells = Eigen::Vector3i::Zero();
+    Rgb8 last_albedo{};
     for (int u = 0; u < W; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * W + u;
       const std::uint64_t id = zb.id[i];
@@ -634,7 +643,20 @@ void render(const RenderScene& scene, const Camera& camera, RenderResult& out, i
       if (normal) normal[i] = nd > 0 ? Eigen::Vector3f(-f.n) : f.n;  // facing the camera
       const auto& tcs = mesh.tex_coords.empty() ? mesh.vertices : mesh.tex_coords;
       const Eigen::Vector3f tc = b0 * tcs[tri[0]] + b1 * tcs[tri[1]] + b2 * tcs[tri[2]];
-      const Rgb8 albedo = textures[m](tc);
+      // A patch texture's colour is a hash of the cell (three in sequence, the longest chain of
+      // the pass); neighbouring pixels mostly share their cell, so the row remembers the last.
+      Rgb8 albedo;
+      if (textures[m].kind == TextureKind::Patches) {
+        const Eigen::Vector3i c = textures[m].cells(tc);
+        if (m != last_mesh || c != last_cells) {
+          last_mesh = m;
+          last_cells = c;
+          last_albedo = textures[m].patch(c);
+        }
+        albedo = last_albedo;
+      } else {
+        albedo = textures[m](tc);
+      }
       const float incidence = std::min(1.0F, std::abs(nd) / d.norm());
       out.incidence.data()[i] = incidence;
       const float shade = 0.3F + 0.7F * incidence;

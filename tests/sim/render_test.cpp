@@ -334,3 +334,39 @@ TEST(Render, NormalsAreAChannelOnRequest) {
   EXPECT_EQ(some.color, all.color);
   EXPECT_EQ(0, std::memcmp(some.depth.data(), all.depth.data(), all.depth.size() * sizeof(float)));
 }
+
+// Every pixel of two patch-textured walls (different seeds, side by side) has the colour of the
+// texture at its surface point, shaded — the shading pass reuses a neighbour's patch colour only
+// for the same mesh and cell.
+TEST(Render, PatchColoursAreThoseOfThePixelsSurfacePoints) {
+  RenderScene scene;
+  for (int k = 0; k < 2; ++k) {
+    Texture t;
+    t.kind = TextureKind::Patches;
+    t.scale = 0.01 + 0.02 * k;
+    t.seed = 7 + k;
+    const double x = k == 0 ? -0.26 : 0.26;
+    scene.meshes.push_back(render_mesh(
+        shape_mesh(BoxShape{Eigen::Isometry3d(Eigen::Translation3d(x, 0, 1)), {0.25, 0.3, 0.001}}),
+        "wall", 1 + k, t));
+  }
+  const Camera cam = test_camera(320, 240);
+  const RenderResult r = render(scene, cam, 2);
+  int checked = 0, wrong = 0;
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const std::uint32_t id = r.object_id(u, v);
+      if (id == 0) continue;
+      const Eigen::Vector3d p = cam.ray(u, v) / cam.ray(u, v).z() * r.depth(u, v);
+      const Rgb8 a = texture_color(scene.meshes[id - 1].texture, p);
+      const float shade = 0.3F + 0.7F * r.incidence(u, v);
+      const Rgb8 c = r.color(u, v);
+      ++checked;
+      wrong += std::abs(c.r - static_cast<int>(a.r * shade + 0.5F)) > 1 ||
+               std::abs(c.g - static_cast<int>(a.g * shade + 0.5F)) > 1 ||
+               std::abs(c.b - static_cast<int>(a.b * shade + 0.5F)) > 1;
+    }
+  EXPECT_GT(checked, 40000);
+  // Pixels whose point lies within rounding of a cell's border may differ.
+  EXPECT_LT(wrong, checked / 100) << wrong << " of " << checked;
+}
