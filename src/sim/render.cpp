@@ -486,16 +486,14 @@ int closed_orientation(const std::vector<Eigen::Vector3f>& vertices,
                           c = vertices[t[2]].cast<double>();
     volume[root(t[0])] += a.dot(b.cross(c));
   }
+  // Every component's sign must agree; one enclosing no volume (flat) has no orientation.
   int sign = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (root(i) != i || volume[i] == 0) continue;
-    const int s = volume[i] > 0 ? 1 : -1;
-    if (sign != 0 && s != sign) return 0;
+  for (const auto& t : triangles) {
+    const double vol = volume[root(t[0])];
+    const int s = vol > 0 ? 1 : vol < 0 ? -1 : 0;
+    if (s == 0 || (sign != 0 && s != sign)) return 0;
     sign = s;
   }
-  // A component enclosing no volume (flat, degenerate) makes the orientation meaningless.
-  for (const auto& t : triangles)
-    if (volume[root(t[0])] == 0) return 0;
   return sign;
 }
 
@@ -523,9 +521,9 @@ void render_depth(const RenderScene& scene, const Camera& camera, DepthImage& de
   float* d = depth.data();
   const float nan = std::nanf("");
   const int n = static_cast<int>(zb.z.size());
-#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
   // A pixel was written iff its inverse depth is > 0 (the clear value; every surface beyond the
   // near plane has 1/z > 0), so the ids need not be read.
+#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
   for (int i = 0; i < n; ++i) d[i] = zb.z[i] > 0 ? 1.0F / zb.z[i] : nan;
 }
 
