@@ -195,40 +195,42 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
 
   // Pass 1: the projector's shadow on the exact surface; per row in two sweeps (where each
   // point falls in the projector, then the projector's depths there), as the noise pass below.
-#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
-  for (int v = 0; v < H; ++v) {
-    thread_local std::vector<std::int32_t> pu0, pv0;  // pu0 = INT32_MIN: nothing to test
-    thread_local std::vector<double> pz;
-    pu0.resize(W);
-    pv0.resize(W);
-    pz.resize(W);
-    std::uint8_t* shadow_row = out.shadow.data() + static_cast<std::size_t>(v) * W;
-    for (int u = 0; u < W; ++u) {
-      pu0[u] = std::numeric_limits<std::int32_t>::min();
-      shadow_row[u] = 0;
-      const float z = r.depth(u, v);
-      if (!nz.shadow || !std::isfinite(z)) continue;
-      const Eigen::Vector3d p((u - K.cx) * ifx * z - b, (v - K.cy) * ify * z, z);
-      const double iz = 1 / p.z();
-      const double pu = PK.fx * p.x() * iz + PK.cx, pv = PK.fy * p.y() * iz + PK.cy;
-      shadow_row[u] = 1;  // unless a projector pixel around it sees at least as far
-      if (p.z() > 0 && pu >= -1 && pv >= -1 && pu < PK.width && pv < PK.height) {
-        pu0[u] = floor_to_int(pu);
-        pv0[u] = floor_to_int(pv);
-        pz[u] = p.z();
-      }
-    }
-    for (int u = 0; u < W; ++u) {
-      if (pu0[u] == std::numeric_limits<std::int32_t>::min()) continue;
-      bool lit = false;
-      for (int dv = 0; dv <= 1 && !lit; ++dv)
-        for (int du = 0; du <= 1 && !lit; ++du) {
-          const int uu = pu0[u] + du, vv = pv0[u] + dv;
-          if (!proj.contains(uu, vv)) continue;
-          const float d = proj(uu, vv);
-          lit = !std::isfinite(d) || pz[u] <= d * (1 + nz.shadow_tolerance);
+#pragma omp parallel num_threads(threads)
+  {
+    // Row buffers per thread (not thread_local: in position-independent code, as the library is
+    // built, each thread_local's address is a call).
+    std::vector<std::int32_t> pu0(W), pv0(W);  // pu0 = INT32_MIN: nothing to test
+    std::vector<double> pz(W);
+#pragma omp for schedule(dynamic, 8)
+    for (int v = 0; v < H; ++v) {
+      std::uint8_t* shadow_row = out.shadow.data() + static_cast<std::size_t>(v) * W;
+      for (int u = 0; u < W; ++u) {
+        pu0[u] = std::numeric_limits<std::int32_t>::min();
+        shadow_row[u] = 0;
+        const float z = r.depth(u, v);
+        if (!nz.shadow || !std::isfinite(z)) continue;
+        const Eigen::Vector3d p((u - K.cx) * ifx * z - b, (v - K.cy) * ify * z, z);
+        const double iz = 1 / p.z();
+        const double pu = PK.fx * p.x() * iz + PK.cx, pv = PK.fy * p.y() * iz + PK.cy;
+        shadow_row[u] = 1;  // unless a projector pixel around it sees at least as far
+        if (p.z() > 0 && pu >= -1 && pv >= -1 && pu < PK.width && pv < PK.height) {
+          pu0[u] = floor_to_int(pu);
+          pv0[u] = floor_to_int(pv);
+          pz[u] = p.z();
         }
-      if (lit) shadow_row[u] = 0;
+      }
+      for (int u = 0; u < W; ++u) {
+        if (pu0[u] == std::numeric_limits<std::int32_t>::min()) continue;
+        bool lit = false;
+        for (int dv = 0; dv <= 1 && !lit; ++dv)
+          for (int du = 0; du <= 1 && !lit; ++du) {
+            const int uu = pu0[u] + du, vv = pv0[u] + dv;
+            if (!proj.contains(uu, vv)) continue;
+            const float d = proj(uu, vv);
+            lit = !std::isfinite(d) || pz[u] <= d * (1 + nz.shadow_tolerance);
+          }
+        if (lit) shadow_row[u] = 0;
+      }
     }
   }
 
@@ -244,93 +246,94 @@ void VirtualKinect::capture(const RenderScene& scene, std::uint64_t seed, Kinect
   // Per row in three sweeps (the same arithmetic as one): which pixel each measurement sees,
   // its noisy depth, then quantisation and the cloud. Split, each pixel's chain of dependent
   // operations is short, and the processor overlaps many pixels of a sweep.
-#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
-  for (int v = 0; v < H; ++v) {
-    thread_local std::vector<std::int32_t> seen;  // the pixel measured, −1: none
-    thread_local std::vector<std::uint64_t> draw;
-    thread_local std::vector<double> zrow;
-    seen.resize(W);
-    draw.resize(W);
-    zrow.resize(W);
-    const std::size_t row = static_cast<std::size_t>(v) * W;
-    for (int u = 0; u < W; ++u) {
-      const std::size_t i = row + u;
-      seen[u] = -1;
-      if (!std::isfinite(depth[i])) continue;
-      // One 64-bit draw per pixel, split into four 16-bit uniforms: lateral u and v, dropout,
-      // axial.
-      const std::uint64_t h = splitmix64(seed ^ (i * 0x9e3779b97f4a7c15ULL));
-      draw[u] = h;
-      std::size_t j = i;  // the pixel whose surface this measurement sees
-      if (jitter) {
-        const float sl = by_cos_lateral_[round_to_int(incidence[i] * kCos)];
-        const int su = u + round_to_int(sl * gauss(static_cast<std::uint32_t>(h & 0xffffU)));
-        const int sv =
-            v + round_to_int(sl * gauss(static_cast<std::uint32_t>((h >> 16) & 0xffffU)));
-        if (su < 0 || sv < 0 || su >= W || sv >= H) continue;
-        j = static_cast<std::size_t>(sv) * W + su;
-        if (!std::isfinite(depth[j])) continue;
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<std::int32_t> seen(W);  // the pixel measured, −1: none
+    std::vector<std::uint64_t> draw(W);
+    std::vector<double> zrow(W);
+#pragma omp for schedule(dynamic, 8)
+    for (int v = 0; v < H; ++v) {
+      const std::size_t row = static_cast<std::size_t>(v) * W;
+      for (int u = 0; u < W; ++u) {
+        const std::size_t i = row + u;
+        seen[u] = -1;
+        if (!std::isfinite(depth[i])) continue;
+        // One 64-bit draw per pixel, split into four 16-bit uniforms: lateral u and v, dropout,
+        // axial.
+        const std::uint64_t h = splitmix64(seed ^ (i * 0x9e3779b97f4a7c15ULL));
+        draw[u] = h;
+        std::size_t j = i;  // the pixel whose surface this measurement sees
+        if (jitter) {
+          const float sl = by_cos_lateral_[round_to_int(incidence[i] * kCos)];
+          const int su = u + round_to_int(sl * gauss(static_cast<std::uint32_t>(h & 0xffffU)));
+          const int sv =
+              v + round_to_int(sl * gauss(static_cast<std::uint32_t>((h >> 16) & 0xffffU)));
+          if (su < 0 || sv < 0 || su >= W || sv >= H) continue;
+          j = static_cast<std::size_t>(sv) * W + su;
+          if (!std::isfinite(depth[j])) continue;
+        }
+        if (!shadow[j]) seen[u] = static_cast<std::int32_t>(j);
       }
-      if (!shadow[j]) seen[u] = static_cast<std::int32_t>(j);
-    }
-    for (int u = 0; u < W; ++u) {
-      double z = std::numeric_limits<double>::quiet_NaN();
-      if (seen[u] >= 0) {
-        const std::size_t j = static_cast<std::size_t>(seen[u]);
-        const std::uint64_t h = draw[u];
-        const float c = incidence[j];
-        double zz = depth[j];
-        bool ok = c >= cos_max_f;
-        if (ok && jitter) {
-          const int kc = round_to_int(c * kCos);
-          if (dropout && c < cos_start_f)
-            ok = static_cast<double>((h >> 32) & 0xffffU) * (1.0 / 65536) >= by_cos_dropout_[kc];
-          if (ok && zz < z_noise_max) {
-            const double x = zz * (1 / kZStep);
-            const int k = std::min(static_cast<int>(x), zrows);
-            const double t = x - k;
-            const ZRow& r0 = by_z_[k];
-            const ZRow& r1 = by_z_[k + 1];
-            double sd = r0.base + t * (r1.base - r0.base) +
-                        (r0.grazing + t * (r1.grazing - r0.grazing)) * by_cos_grazing_[kc];
-            if (nz.quantise) sd = std::sqrt(std::max(0.0, sd * sd - (r0.q2 + t * (r1.q2 - r0.q2))));
-            zz += sd * gauss(static_cast<std::uint32_t>(h >> 48));
+      for (int u = 0; u < W; ++u) {
+        double z = std::numeric_limits<double>::quiet_NaN();
+        if (seen[u] >= 0) {
+          const std::size_t j = static_cast<std::size_t>(seen[u]);
+          const std::uint64_t h = draw[u];
+          const float c = incidence[j];
+          double zz = depth[j];
+          bool ok = c >= cos_max_f;
+          if (ok && jitter) {
+            const int kc = round_to_int(c * kCos);
+            if (dropout && c < cos_start_f)
+              ok = static_cast<double>((h >> 32) & 0xffffU) * (1.0 / 65536) >= by_cos_dropout_[kc];
+            if (ok && zz < z_noise_max) {
+              const double x = zz * (1 / kZStep);
+              const int k = std::min(static_cast<int>(x), zrows);
+              const double t = x - k;
+              const ZRow& r0 = by_z_[k];
+              const ZRow& r1 = by_z_[k + 1];
+              double sd = r0.base + t * (r1.base - r0.base) +
+                          (r0.grazing + t * (r1.grazing - r0.grazing)) * by_cos_grazing_[kc];
+              if (nz.quantise)
+                sd = std::sqrt(std::max(0.0, sd * sd - (r0.q2 + t * (r1.q2 - r0.q2))));
+              zz += sd * gauss(static_cast<std::uint32_t>(h >> 48));
+            }
+          }
+          if (ok && zz >= nz.min_range && zz <= nz.max_range) z = zz;
+        }
+        zrow[u] = z;
+      }
+      for (int u = 0; u < W; ++u) {
+        const std::size_t i = row + u;
+        double z = zrow[u];
+        // KinectDepthModel::metres_to_raw / raw_to_metres, inlined.
+        std::uint16_t raw = dm.invalid_raw;
+        if (z > 0) {
+          const double x = (1.0 / z - dm.b) * inv_a;
+          if (x >= -0.5 && x < 2047.5) {
+            const int rr = round_to_int(x);
+            if (dm.a * rr + dm.b > 0) raw = static_cast<std::uint16_t>(rr);
           }
         }
-        if (ok && zz >= nz.min_range && zz <= nz.max_range) z = zz;
-      }
-      zrow[u] = z;
-    }
-    for (int u = 0; u < W; ++u) {
-      const std::size_t i = row + u;
-      double z = zrow[u];
-      // KinectDepthModel::metres_to_raw / raw_to_metres, inlined.
-      std::uint16_t raw = dm.invalid_raw;
-      if (z > 0) {
-        const double x = (1.0 / z - dm.b) * inv_a;
-        if (x >= -0.5 && x < 2047.5) {
-          const int rr = round_to_int(x);
-          if (dm.a * rr + dm.b > 0) raw = static_cast<std::uint16_t>(rr);
+        if (raw == dm.invalid_raw) {
+          z = std::numeric_limits<double>::quiet_NaN();  // not representable by the sensor
+        } else if (nz.quantise) {
+          z = raw_metres_[raw];
         }
+        out.raw.data()[i] = raw;
+        f.depth.data()[i] = static_cast<float>(z);
+        f.cloud.xyz()[i] =
+            std::isfinite(z)
+                ? Eigen::Vector3f(X * Eigen::Vector3f(static_cast<float>((u - K.cx) * ifx * z),
+                                                      static_cast<float>((v - K.cy) * ify * z),
+                                                      static_cast<float>(z)))
+                : Eigen::Vector3f::Constant(nan);
       }
-      if (raw == dm.invalid_raw) {
-        z = std::numeric_limits<double>::quiet_NaN();  // not representable by the sensor
-      } else if (nz.quantise) {
-        z = raw_metres_[raw];
-      }
-      out.raw.data()[i] = raw;
-      f.depth.data()[i] = static_cast<float>(z);
-      f.cloud.xyz()[i] =
-          std::isfinite(z)
-              ? Eigen::Vector3f(X * Eigen::Vector3f(static_cast<float>((u - K.cx) * ifx * z),
-                                                    static_cast<float>((v - K.cy) * ify * z),
-                                                    static_cast<float>(z)))
-              : Eigen::Vector3f::Constant(nan);
+      // Colour and labels are the render's, copied a row at a time.
+      std::copy_n(r.color.data() + row, W, f.color.data() + row);
+      std::copy_n(r.color.data() + row, W, f.cloud.rgb().data() + row);
+      std::copy_n(r.object_id.data() + row, W, f.cloud.label().data() + row);
     }
-    // Colour and labels are the render's, copied a row at a time.
-    std::copy_n(r.color.data() + row, W, f.color.data() + row);
-    std::copy_n(r.color.data() + row, W, f.cloud.rgb().data() + row);
-    std::copy_n(r.object_id.data() + row, W, f.cloud.label().data() + row);
   }
 }
 
