@@ -227,11 +227,12 @@ void bind_detect(py::module_& m) {
          int normal_range, double threshold,
          std::optional<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>
              exclude,
-         double jump_factor, double length_tolerance, double length_weight) {
+         double jump_factor, double length_tolerance, double length_weight, double min_facing) {
         detect::HeldOptions o;
         o.expected_length_m = expected_length;
         o.length_tolerance = length_tolerance;
         o.length_weight = length_weight;
+        o.min_facing = min_facing;
         if (roi) o.roi = detect::PixelBox{(*roi)[0], (*roi)[1], (*roi)[2], (*roi)[3]};
         o.max_depth_m = max_depth;
         o.edges.normal_range = normal_range;
@@ -247,10 +248,13 @@ void bind_detect(py::module_& m) {
       py::arg("roi") = py::none(), py::arg("max_depth") = 0.0, py::arg("normal_range") = 2,
       py::arg("threshold") = 0.89, py::arg("exclude") = py::none(), py::arg("jump_factor") = 0.0,
       py::arg("length_tolerance") = 0.5, py::arg("length_weight") = 0.0,
+      py::arg("min_facing") = 0.0,
       "The opening of a held-up garment (thesis 4.3.2) in a metric depth image: roi = (u0, v0, "
       "u1, v1), max_depth (m, 0 = none), exclude = H x W mask of pixels to ignore; cycles within "
       "length_tolerance of expected_length are candidates, ranked by convexity ratio - "
-      "length_weight * |length / expected - 1| (0 = the best ratio, the thesis). Returns the "
+      "length_weight * |length / expected - 1| (0 = the best ratio, the thesis); cycles whose 3-D "
+      "points face the camera less than min_facing (|cos| of their plane's normal to the view "
+      "ray; 0 = no test) are not selected. Returns the "
       "detection as a dict (status, counts, candidates and the selected one, cycle, boundary, "
       "abcm_points, timings).");
   m.def(
@@ -298,6 +302,21 @@ void bind_detect(py::module_& m) {
       py::arg("a"), py::arg("b"),
       "How far apart two detected loops (N x 3) are (m): the larger of the two mean distances, "
       "each loop's points to the other's closed polyline.");
+  m.def(
+      "loop_shape",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> loop,
+         std::array<double, 3> eye) {
+        const detect::LoopShape s = detect::loop_shape(points_from(loop, "loop_shape"),
+                                                       Eigen::Vector3d(eye[0], eye[1], eye[2]));
+        py::dict d;
+        d["openness"] = s.openness;
+        d["facing"] = s.facing;
+        return d;
+      },
+      py::arg("loop"), py::arg("eye"),
+      "How open a loop of points (N x 3) is and how squarely it faces eye: {'openness' "
+      "(sqrt(l2 / l1) of its PCA: 1 round, ~0 a slit), 'facing' (|cos| of its plane's normal to "
+      "the ray from its centre to eye: 1 facing, 0 edge-on)}.");
   m.def(
       "frame_consensus",
       [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& loops,

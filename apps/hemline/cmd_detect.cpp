@@ -168,7 +168,7 @@ void add_detect(CLI::App& app) {
     struct Opts {
       std::string input, out = "out/detect-held";
       int frame = 0, frames = 1;
-      double length = 0, length_weight = 0, length_tolerance = 0.5;
+      double length = 0, length_weight = 0, length_tolerance = 0.5, min_facing = 0;
       std::vector<int> roi;
       int average = 1;
       int normal_range = 2;
@@ -200,6 +200,9 @@ void add_detect(CLI::App& app) {
     cmd->add_option("--length-weight", o->length_weight,
                     "Rank convex-enough cycles by ratio - this * |length / expected - 1| (default "
                     "0 = the best ratio, the thesis)");
+    cmd->add_option("--min-facing", o->min_facing,
+                    "Select only cycles whose 3-D points face the camera at least this much (|cos| "
+                    "of their plane's normal to the view ray; default 0 = no test, the thesis)");
     cmd->add_option("--roi", o->roi, "Region of interest u0 v0 u1 v1 (pixels)")->expected(4);
     cmd->add_option("--average", o->average,
                     "Each detection on the motion-aware mean depth of this many frames ending at "
@@ -235,6 +238,7 @@ void add_detect(CLI::App& app) {
       opts.expected_length_m = o->length;
       opts.length_tolerance = o->length_tolerance;
       opts.length_weight = o->length_weight;
+      opts.min_facing = o->min_facing;
       opts.edges.normal_range = o->normal_range;
       opts.edges.threshold = o->threshold;
       opts.edges.jump_factor = o->jump_factor;

@@ -72,6 +72,7 @@ void add_task(CLI::App& app) {
     double jump_factor = -1;
     std::string layer;
     double length_weight = -1;
+    double min_facing = -1;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--garment", o->garments,
@@ -99,6 +100,10 @@ void add_task(CLI::App& app) {
   cmd->add_option("--length-weight", o->length_weight,
                   "Rank convex-enough cycles by ratio - this * |length / expected - 1| (0 = the "
                   "best ratio, the thesis; default: the trial's 0)");
+  cmd->add_option("--min-facing", o->min_facing,
+                  "Select only cycles whose 3-D points face the camera at least this much (|cos| "
+                  "of their plane's normal to the view ray; 0 = no test, the thesis; default: "
+                  "the trial's)");
   cmd->add_option("--average", o->average, "Depth frames averaged for each detection");
   cmd->add_option("--length-tolerance", o->length_tolerance,
                   "Cycles within this relative tolerance of the opening's length are candidates "
@@ -170,6 +175,7 @@ void add_task(CLI::App& app) {
       if (o->jump_factor >= 0) st.held.edges.jump_factor = o->jump_factor;
       if (!o->layer.empty()) st.grasp_touched_layer = o->layer == "touched";
       if (o->length_weight >= 0) st.held.length_weight = o->length_weight;
+      if (o->min_facing >= 0) st.held.min_facing = o->min_facing;
       if (!o->hold.empty()) st.hold_position = {o->hold[0], o->hold[1], o->hold[2]};
       st.camera_elevation_deg = o->cam_elevation;
       st.camera_distance_m = o->cam_distance;

@@ -216,6 +216,8 @@ def test_detect_held_writes_steps_and_says_what_it_found(tmp_path, spread_sequen
     assert bad.returncode != 0 and "--frames 0" in bad.stderr
     bad = run("detect", "held", seq, "--hand", "middle", check=False)
     assert bad.returncode != 0 and "middle" in bad.stderr
+    bad = run("detect", "held", seq, "--frame", "1", "--min-facing", "2", check=False)
+    assert bad.returncode != 0 and "min facing 2" in bad.stderr
 
 
 def test_task_held_writes_trials_table_figures_and_resumes(tmp_path):

@@ -99,6 +99,13 @@ def test_detect_held_on_a_ridge_and_its_options():
                                length_weight=1.0)["status"] == "ok"
     with pytest.raises(ValueError, match="length weight"):
         hemline.detect_held(_ridge_depth(), cam, length_weight=-1)
+    # The ring faces the camera (off its axis by ~10°): selected up to min_facing 0.95, not at 1.
+    assert sel["facing"] > 0.95
+    assert hemline.detect_held(_ridge_depth(), cam, min_facing=0.95)["status"] == "ok"
+    edge_on = hemline.detect_held(_ridge_depth(), cam, min_facing=1.0)
+    assert edge_on["status"] == "no_match" and "facing the camera" in edge_on["message"]
+    with pytest.raises(ValueError, match="min facing"):
+        hemline.detect_held(_ridge_depth(), cam, min_facing=-0.1)
     assert hemline.detect_held(_ridge_depth(), cam, max_depth=0.75)["status"] == "no_cycle"
     mask = np.zeros((240, 320), np.uint8)
     mask[:, :180] = 1
@@ -163,3 +170,14 @@ def test_frame_consensus_trusts_the_loop_most_frames_agree_with():
         hemline.frame_consensus([rim(0)], 0.0)
     with pytest.raises(ValueError, match="N x 3"):
         hemline.loop_disagreement(rim(0)[:, :2], rim(0))
+
+
+def test_loop_shape_of_a_facing_and_an_edge_on_circle():
+    a = np.linspace(0, 2 * np.pi, 72, endpoint=False)
+    ring = np.stack([0.1 * np.cos(a), 0.1 * np.sin(a), np.ones_like(a)], axis=1)
+    s = hemline.loop_shape(ring, (0, 0, 0))
+    assert s["openness"] == pytest.approx(1) and s["facing"] == pytest.approx(1)
+    edge_on = np.stack([0.1 * np.cos(a), np.zeros_like(a), 1 + 0.1 * np.sin(a)], axis=1)
+    assert hemline.loop_shape(edge_on, (0, 0, 0))["facing"] == pytest.approx(0, abs=1e-9)
+    with pytest.raises(ValueError, match=">= 3 points"):
+        hemline.loop_shape(ring[:2], (0, 0, 0))

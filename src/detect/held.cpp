@@ -1,5 +1,6 @@
 #include "hemline/detect/held.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -54,6 +55,8 @@ void HeldOptions::validate(const std::string& who) const {
   require(std::isfinite(abcm_spacing_m) && abcm_spacing_m > 0, who, ": ABCM spacing must be > 0");
   require(std::isfinite(length_weight) && length_weight >= 0, who, ": length weight ",
           length_weight, " must be >= 0");
+  require(std::isfinite(min_facing) && min_facing >= 0 && min_facing <= 1, who, ": min facing ",
+          min_facing, " must lie in [0, 1]");
   require(std::isfinite(max_depth_m) && max_depth_m >= 0, who, ": max depth must be >= 0 (got ",
           max_depth_m, ")");
   if (roi) require(roi->u0 < roi->u1 && roi->v0 < roi->v1, who, ": empty region of interest");
@@ -69,6 +72,23 @@ const char* to_string(HeldStatus s) {
       return "no_match";
   }
   return "?";
+}
+
+LoopShape loop_shape(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& eye) {
+  require(loop.size() >= 3, "loop_shape: a loop needs >= 3 points, got ", loop.size());
+  require(eye.allFinite(), "loop_shape: the eye is not finite");
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    require(loop[i].allFinite(), "loop_shape: point ", i, " is not finite");
+    c += loop[i];
+  }
+  c /= static_cast<double>(loop.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : loop) C += (p - c) * (p - c).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const Eigen::Vector3d ev = es.eigenvalues();
+  return {ev(2) > 0 ? std::sqrt(std::max(0.0, ev(1)) / ev(2)) : 0.0,
+          std::abs(es.eigenvectors().col(0).dot((eye - c).normalized()))};
 }
 
 double convexity_ratio(const std::vector<Eigen::Vector2i>& c, const DepthImage& d, int radius,
@@ -234,6 +254,7 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
   const Eigen::Isometry3d X = camera.X_world_camera().isometry();  // camera → world
   double best_ratio = -1, best_score = -std::numeric_limits<double>::infinity();
   bool best_meets = false;
+  int edge_on = 0;  // candidates of the expected length whose points face the camera too little
   for (const auto& c : cs.cycles) {
     std::vector<int> edges;
     for (int k : c) edges.push_back(kept[k]);
@@ -251,6 +272,14 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
     if (!cand.length_ok) continue;
     const double r = convexity_ratio(px, depth, o.search_radius, o.side_offset, true);
     cand.convex_ratio = r;
+    // Facing of the cycle's points, one per pixel (the camera's own sampling: a stretch along a
+    // depth jump, few pixels but long in 3-D, weighs little; measured better on the knit cap
+    // than the 1 cm points, 116 vs 113 of 150 trials at 0.2).
+    if (pts.size() >= 3) cand.facing = loop_shape(pts, Eigen::Vector3d::Zero()).facing;
+    if (cand.facing < o.min_facing) {
+      ++edge_on;
+      continue;
+    }
     // The thesis: the best ratio (among cycles of the expected length); with a length weight,
     // cycles that reach the minimal ratio are ranked by ratio − weight · |length / expected − 1|
     // (and before every cycle below it).
@@ -285,7 +314,10 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
                   to_message(out.cycles, " cycles, none ",
                              o.expected_length_m > 0 ? "of the expected length " : "",
                              "with a convex ratio >= ", o.min_convex_ratio,
-                             best_ratio >= 0 ? to_message(" (best ", best_ratio, ")") : ""));
+                             best_ratio >= 0 ? to_message(" (best ", best_ratio, ")") : "",
+                             edge_on > 0 ? to_message("; ", edge_on, " facing the camera < ",
+                                                      o.min_facing, " not considered")
+                                         : ""));
   // 3-D: the corner polygon and the 1 cm points.
   std::vector<Eigen::Vector3d> chain;
   std::vector<Eigen::Vector2d> chain2;
@@ -377,8 +409,10 @@ std::string to_json(const HeldDetection& h) {
   for (const auto& p : h.abcm_points) pts.push_back(detail::json_vec3(p));
   json cands = json::array();
   for (const auto& c : h.candidates)
-    cands.push_back(
-        {{"length_m", c.length_m}, {"convex_ratio", c.convex_ratio}, {"length_ok", c.length_ok}});
+    cands.push_back({{"length_m", c.length_m},
+                     {"convex_ratio", c.convex_ratio},
+                     {"facing", c.facing},
+                     {"length_ok", c.length_ok}});
   j["candidates"] = cands;
   j["selected"] = h.selected;
   j["cycle_px"] = cyc;

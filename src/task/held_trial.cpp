@@ -30,24 +30,6 @@ bool on_robot(const std::vector<filter::Primitive>& links, const Eigen::Vector3d
   return false;
 }
 
-// How open a loop of points hangs — √(λ₂/λ₁) of its 3-D PCA (1 round, ≈ 0 a slit) — and how
-// squarely it faces `eye`: |cos| of the angle between its normal (least principal axis) and the
-// ray from its centre to the eye (1 facing, 0 edge-on).
-struct LoopShape {
-  double openness = 0, facing = 0;
-};
-LoopShape loop_shape(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& eye) {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : loop) c += p;
-  c /= static_cast<double>(loop.size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& p : loop) C += (p - c) * (p - c).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-  const Eigen::Vector3d ev = es.eigenvalues();
-  return {ev(2) > 0 ? std::sqrt(std::max(0.0, ev(1)) / ev(2)) : 0.0,
-          std::abs(es.eigenvectors().col(0).dot((eye - c).normalized()))};
-}
-
 struct Runner {
   const HeldTrialSettings& s;
   sim::Workcell& w;
@@ -158,6 +140,9 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // sweep over 10 knit-cap trials: 40 % detected vs 0–30 % for ±2 px / 0.89, ±4 px).
   s.held.edges.normal_range = 3;
   s.held.edges.threshold = 0.8;
+  // Only cycles whose points face the camera (|cos| ≥ 0.2, i.e. within 78° of facing it): on the
+  // knit cap, seeds 1–150, 116/150 overall against 109 without the test (session 13).
+  s.held.min_facing = 0.2;
   if (kind == sim::GarmentKind::KnitCap) s.dims = {{"height", 0.30}};
   // The T-shirt-like garment: a child's short-sleeved shirt (the default sweater is an adult's,
   // 1 m round the chest with 55 cm sleeves: larger than the arms' reach over the table).
@@ -422,7 +407,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
       lf.convex_ratio = det.convex_ratio;
       lf.rim_error_m = mean_distance_to_closed_polyline(det.abcm_points, of.rim);
       lf.rim_coverage_m = mean_distance_to_closed_polyline(of.rim, det.abcm_points);
-      const LoopShape sh = loop_shape(det.abcm_points, cam_pos);
+      const detect::LoopShape sh = detect::loop_shape(det.abcm_points, cam_pos);
       lf.openness = sh.openness;
       lf.facing = sh.facing;
       for (std::size_t i = 0; i + 1 < look_ok.size(); ++i)
@@ -485,6 +470,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     HeldTrial::CandidateScore& sc = t.candidates.emplace_back();
     sc.length_m = c.length_m;
     sc.convex_ratio = c.convex_ratio;
+    sc.facing = c.facing;
     sc.length_ok = c.length_ok;
     if (!c.length_ok || c.points.empty()) continue;
     sc.rim_error_m = mean_distance_to_closed_polyline(c.points, rim);
@@ -497,7 +483,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     t.truth_rim = rim;
   }
   {
-    const LoopShape sh = loop_shape(rim, cam_pos);
+    const detect::LoopShape sh = detect::loop_shape(rim, cam_pos);
     t.rim_openness = sh.openness;
     t.rim_facing = sh.facing;
   }
@@ -605,6 +591,7 @@ std::string to_json(const HeldTrial& t) {
   for (const auto& c : t.candidates)
     cands.push_back({{"length_m", c.length_m},
                      {"convex_ratio", c.convex_ratio},
+                     {"facing", c.facing},
                      {"length_ok", c.length_ok},
                      {"rim_error_m", c.rim_error_m},
                      {"rim_coverage_m", c.rim_coverage_m}});

@@ -232,6 +232,94 @@ TEST(DetectHeld, LengthWeightPrefersTheCycleOfTheExpectedLength) {
   EXPECT_INVALID(detect_held(d, cam(), o), "length weight");
 }
 
+TEST(LoopShape, OpennessAndFacingOfKnownLoops) {
+  // A circle of radius 0.1 m 1 m in front of the eye, centred on the view ray: facing and round.
+  auto circle = [](double tilt, double squash) {
+    std::vector<Eigen::Vector3d> p;
+    for (int i = 0; i < 72; ++i) {
+      const double a = 2 * M_PI * i / 72;
+      const Eigen::Vector3d q(0.1 * std::cos(a), 0.1 * squash * std::sin(a), 0);
+      p.push_back(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()) * q + Eigen::Vector3d(0, 0, 1));
+    }
+    return p;
+  };
+  const Eigen::Vector3d eye = Eigen::Vector3d::Zero();
+  const LoopShape round = loop_shape(circle(0, 1), eye);
+  EXPECT_NEAR(round.openness, 1, 1e-9);
+  EXPECT_NEAR(round.facing, 1, 1e-9);
+  // Tilted by 60° about the x axis: its normal makes 60° with the ray.
+  const LoopShape tilted = loop_shape(circle(M_PI / 3, 1), eye);
+  EXPECT_NEAR(tilted.facing, 0.5, 1e-9);
+  EXPECT_NEAR(tilted.openness, 1, 1e-9);
+  // Squashed to a slit a tenth as wide; edge-on (tilted 90°).
+  EXPECT_NEAR(loop_shape(circle(0, 0.1), eye).openness, 0.1, 1e-9);
+  EXPECT_NEAR(loop_shape(circle(M_PI / 2, 1), eye).facing, 0, 1e-9);
+  // Bad input is named.
+  EXPECT_INVALID(loop_shape({{0, 0, 1}, {1, 0, 1}}, eye), ">= 3 points");
+  auto bad = circle(0, 1);
+  bad[5].y() = std::nan("");
+  EXPECT_INVALID(loop_shape(bad, eye), "point 5");
+}
+
+TEST(DetectHeld, MinFacingSkipsCyclesWhosePointsAreEdgeOn) {
+  // Two convex ridges of radius 40 px: around (100, 120) at 0.8 m (its plane faces the camera),
+  // and around (235, 120) on a plane tilted in depth by 6 mm per image row (about 60° from
+  // facing: |cos| ≈ 0.45); the background 1.5 m away.
+  const DepthImage d = two_circles(100, 235, [](double r1, double) {
+    if (r1 < 60) return 0.8 + 0.003 * std::abs(r1 - 40);
+    return 1.5;
+  });
+  DepthImage tilted = d;
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const double r2 = std::hypot(u - 235, v - 120);
+      if (r2 < 60)
+        tilted(u, v) = static_cast<float>(0.8 + 0.006 * (v - 120) + 0.003 * std::abs(r2 - 40));
+    }
+  HeldOptions o;
+  auto centre_u = [](const HeldDetection& h) {
+    double s = 0;
+    for (const auto& p : h.cycle_px) s += p.x();
+    return s / static_cast<double>(h.cycle_px.size());
+  };
+  const HeldDetection all = detect_held(tilted, cam(), o);
+  ASSERT_EQ(all.status, HeldStatus::Ok) << all.message;
+  const HeldDetection::Candidate *flat = nullptr, *steep = nullptr;
+  for (const auto& c : all.candidates) {
+    double s = 0;
+    for (const auto& p : c.points) s += cam().project_world(p).x();
+    const double u = s / static_cast<double>(c.points.size());
+    if (std::abs(u - 100) < 5) flat = &c;
+    if (std::abs(u - 235) < 5) steep = &c;
+  }
+  ASSERT_TRUE(flat && steep) << all.candidates.size() << " candidates";
+  EXPECT_GT(flat->facing, 0.95);
+  EXPECT_GT(steep->facing, 0.3);
+  EXPECT_LT(steep->facing, 0.6);
+  // Expecting the tilted ring's 3-D length (the flat one is within the tolerance too) and ranking
+  // by length, the tilted ring wins — unless its points must face the camera.
+  o.expected_length_m = steep->length_m;
+  o.length_tolerance = 0.9;
+  o.length_weight = 5;
+  const HeldDetection by_length = detect_held(tilted, cam(), o);
+  ASSERT_EQ(by_length.status, HeldStatus::Ok) << by_length.message;
+  EXPECT_NEAR(centre_u(by_length), 235, 5);
+  o.min_facing = 0.8;
+  const HeldDetection facing = detect_held(tilted, cam(), o);
+  ASSERT_EQ(facing.status, HeldStatus::Ok) << facing.message;
+  EXPECT_NEAR(centre_u(facing), 100, 5);
+  EXPECT_NEAR(facing.candidates[static_cast<std::size_t>(facing.selected)].facing, flat->facing,
+              1e-12);
+  // Nothing off the camera's axis faces it squarely: no match, and the message says why.
+  o.min_facing = 1.0;
+  const HeldDetection none = detect_held(tilted, cam(), o);
+  EXPECT_EQ(none.status, HeldStatus::NoMatch);
+  EXPECT_NE(none.message.find("facing the camera < 1 not considered"), std::string::npos)
+      << none.message;
+  o.min_facing = 1.5;
+  EXPECT_INVALID(detect_held(tilted, cam(), o), "min facing");
+}
+
 TEST(DetectHeld, CandidatesRecordWhyTheSelectedCycleWon) {
   // Two convex ridges (radius 50 px and 32 px, 0.8 m away); the expected length is the larger's,
   // with a tolerance of 20 % the smaller is a candidate that fails the length test.

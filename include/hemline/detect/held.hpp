@@ -37,6 +37,13 @@ struct HeldOptions {
   /// piece of the rim closed by a fold is shorter than the rim).
   double length_weight = 0.0;
   int min_cycle_px = 30;  ///< shorter cycles (thinning artefacts) are not candidates
+  /// A cycle is selected only if its 3-D points (one per pixel of the cycle, the median-filtered
+  /// depth) face the camera at least this much: |cos| of the angle between their plane's normal
+  /// and the ray from their centre to the camera (1 facing, 0 edge-on; `loop_shape`). An opening
+  /// the camera sees as a closed contour faces it; a cycle whose points' plane is edge-on runs
+  /// over surfaces at very different depths (a near rim and a far fold). 0 = no test (the
+  /// thesis).
+  double min_facing = 0.0;
   /// Edge pixels are grown by this many pixels (a square) before the holes are filled and the
   /// map is thinned: gaps up to twice this wide in an edge contour are bridged, so a rim whose
   /// edge breaks here and there still closes to a cycle. 0 = none.
@@ -77,6 +84,7 @@ struct HeldDetection {
   /// tolerance, and its points (world; the median-filtered depth, every 4th pixel).
   struct Candidate {
     double length_m = 0, convex_ratio = 0;
+    double facing = 0;  ///< `loop_shape`'s facing of its points (computed when length_ok)
     bool length_ok = false;
     std::vector<Eigen::Vector3d> points;
   };
@@ -86,6 +94,15 @@ struct HeldDetection {
   int selected = -1;
   double edges_ms = 0, thinning_ms = 0, graph_ms = 0, cycles_ms = 0, select_ms = 0, total_ms = 0;
 };
+
+/// How open a loop of points is — √(λ₂/λ₁) of its 3-D PCA (1 round, ≈ 0 a slit) — and how
+/// squarely it faces `eye`: |cos| of the angle between its normal (least principal axis) and the
+/// ray from its centre to `eye` (1 facing, 0 edge-on).
+struct LoopShape {
+  double openness = 0, facing = 0;
+};
+/// @throws InvalidArgument for fewer than 3 points or non-finite ones.
+LoopShape loop_shape(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& eye);
 
 /// Share of a pixel chain's points that satisfy the convexity criterion of Fig. 4.13: the nearest
 /// pixel p* within `radius` is closer to the camera than the pixels `offset` to the left and right

@@ -186,7 +186,7 @@ struct HeldTrial {
   /// selection rule would have found): detect::HeldDetection::candidates with the two distances
   /// above computed for each (those of length_ok ones; −1 for the others).
   struct CandidateScore {
-    double length_m = 0, convex_ratio = 0;
+    double length_m = 0, convex_ratio = 0, facing = 0;
     bool length_ok = false;
     double rim_error_m = -1, rim_coverage_m = -1;
   };
