@@ -140,9 +140,6 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // sweep over 10 knit-cap trials: 40 % detected vs 0–30 % for ±2 px / 0.89, ±4 px).
   s.held.edges.normal_range = 3;
   s.held.edges.threshold = 0.8;
-  // Only cycles whose points face the camera (|cos| ≥ 0.2, i.e. within 78° of facing it): on the
-  // knit cap, seeds 1–150, 116/150 overall against 109 without the test (session 13).
-  s.held.min_facing = 0.2;
   if (kind == sim::GarmentKind::KnitCap) s.dims = {{"height", 0.30}};
   // The T-shirt-like garment: a child's short-sleeved shirt (the default sweater is an adult's,
   // 1 m round the chest with 55 cm sleeves: larger than the arms' reach over the table).
@@ -168,9 +165,15 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // turned hold (+45°, −45°, +90°, −90°). Measured (seeds 1–150): 92/150 overall with one look at
   // ±50 %, 106/150 so. Not for the others (seeds 1–50: stocking 26 vs 28/50 — more looks, more
   // false positives —, leg warmer 0 vs 1, T-shirt-like 6 vs 7, glove 0 vs 0).
+  // And, since it looks again, only cycles whose points face the camera (|cos| ≥ 0.2, within 78°
+  // of facing it): an edge-on cycle is most often a near rim joined to a far fold, and the next
+  // look may show the rim. Seeds 1–150: 116/150 against 109 without the test. With one look a
+  // rejection leaves nothing: seeds 1–50, stocking 27 vs 28, T-shirt-like 6 vs 7 (true rims hanging
+  // nearly edge-on, rejected), leg warmer 1 and glove 0 either way — not for them.
   if (kind == sim::GarmentKind::KnitCap) {
     s.held.length_tolerance = 0.25;
     s.detect_retries = 4;
+    s.held.min_facing = 0.2;
   }
   return s;
 }

@@ -165,7 +165,8 @@ struct HeldTrial {
     bool ok = false;  ///< status ok
     double length_m = 0, convex_ratio = 0;
     double rim_error_m = -1, rim_coverage_m = -1;  ///< as below (−1: no detection)
-    /// the detected loop's openness and facing, as rim_openness and rim_facing below
+    /// the detected loop's openness and facing (`detect::loop_shape` of its 1 cm points), as
+    /// rim_openness and rim_facing below
     double openness = 0, facing = 0;
     /// detect::loop_disagreement_m with each earlier ok frame of the look, in order
     std::vector<double> agreement_m;
