@@ -1,6 +1,5 @@
 #include "hemline/task/held_trial.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>

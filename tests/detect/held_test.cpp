@@ -60,6 +60,13 @@ std::vector<Eigen::Vector3d> rim_loop(double cx, int n = 50, double arc = 2 * M_
   return p;
 }
 
+// The mean image column of a detection's selected cycle.
+double centre_u(const HeldDetection& h) {
+  double s = 0;
+  for (const auto& p : h.cycle_px) s += p.x();
+  return s / static_cast<double>(h.cycle_px.size());
+}
+
 }  // namespace
 
 TEST(FrameConsensus, LoopDisagreementIsTheLargerMeanDistance) {
@@ -213,11 +220,6 @@ TEST(DetectHeld, LengthWeightPrefersTheCycleOfTheExpectedLength) {
   const DepthImage d = two_rings();
   HeldOptions o;
   o.expected_length_m = 2 * M_PI * 50 * 0.8 / cam().intrinsics().fx;
-  auto centre_u = [](const HeldDetection& h) {
-    double s = 0;
-    for (const auto& p : h.cycle_px) s += p.x();
-    return s / static_cast<double>(h.cycle_px.size());
-  };
   o.length_weight = 1.0;
   const HeldDetection w = detect_held(d, cam(), o);
   ASSERT_EQ(w.status, HeldStatus::Ok) << w.message;
@@ -265,11 +267,10 @@ TEST(DetectHeld, MinFacingSkipsCyclesWhosePointsAreEdgeOn) {
   // Two convex ridges of radius 40 px: around (100, 120) at 0.8 m (its plane faces the camera),
   // and around (235, 120) on a plane tilted in depth by 6 mm per image row (about 60° from
   // facing: |cos| ≈ 0.45); the background 1.5 m away.
-  const DepthImage d = two_circles(100, 235, [](double r1, double) {
+  DepthImage tilted = two_circles(100, 235, [](double r1, double) {
     if (r1 < 60) return 0.8 + 0.003 * std::abs(r1 - 40);
     return 1.5;
   });
-  DepthImage tilted = d;
   for (int v = 0; v < 240; ++v)
     for (int u = 0; u < 320; ++u) {
       const double r2 = std::hypot(u - 235, v - 120);
@@ -277,11 +278,6 @@ TEST(DetectHeld, MinFacingSkipsCyclesWhosePointsAreEdgeOn) {
         tilted(u, v) = static_cast<float>(0.8 + 0.006 * (v - 120) + 0.003 * std::abs(r2 - 40));
     }
   HeldOptions o;
-  auto centre_u = [](const HeldDetection& h) {
-    double s = 0;
-    for (const auto& p : h.cycle_px) s += p.x();
-    return s / static_cast<double>(h.cycle_px.size());
-  };
   const HeldDetection all = detect_held(tilted, cam(), o);
   ASSERT_EQ(all.status, HeldStatus::Ok) << all.message;
   const HeldDetection::Candidate *flat = nullptr, *steep = nullptr;
