@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "convert.hpp"
@@ -227,8 +228,10 @@ void bind_detect(py::module_& m) {
          int normal_range, double threshold,
          std::optional<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>
              exclude,
-         double jump_factor, double length_tolerance, double length_weight, double min_facing) {
+         double jump_factor, double length_tolerance, double length_weight, double min_facing,
+         int depth_radius, const std::vector<std::vector<double>>& extra_edges) {
         detect::HeldOptions o;
+        o.depth_radius = depth_radius;
         o.expected_length_m = expected_length;
         o.length_tolerance = length_tolerance;
         o.length_weight = length_weight;
@@ -238,6 +241,18 @@ void bind_detect(py::module_& m) {
         o.edges.normal_range = normal_range;
         o.edges.threshold = threshold;
         o.edges.jump_factor = jump_factor;
+        for (std::size_t i = 0; i < extra_edges.size(); ++i) {
+          const auto& e = extra_edges[i];
+          require(e.size() == 2 || e.size() == 3, "detect_held: extra_edges[", i, "] has ",
+                  e.size(), " values, not (normal_range, threshold[, jump_factor])");
+          require(std::isfinite(e[0]) && e[0] == std::round(e[0]), "detect_held: extra_edges[", i,
+                  "]: normal range ", e[0], " is not an integer");
+          vision::DepthEdgeOptions x = o.edges;
+          x.normal_range = static_cast<int>(e[0]);
+          x.threshold = e[1];
+          x.jump_factor = e.size() == 3 ? e[2] : 0.0;
+          o.extra_edges.push_back(x);
+        }
         std::optional<BinaryImage> ex;
         if (exclude) ex = image_from(*exclude, "detect_held: exclude");
         const detect::HeldDetection d =
@@ -248,13 +263,17 @@ void bind_detect(py::module_& m) {
       py::arg("roi") = py::none(), py::arg("max_depth") = 0.0, py::arg("normal_range") = 2,
       py::arg("threshold") = 0.89, py::arg("exclude") = py::none(), py::arg("jump_factor") = 0.0,
       py::arg("length_tolerance") = 0.5, py::arg("length_weight") = 0.0,
-      py::arg("min_facing") = 0.0,
+      py::arg("min_facing") = 0.0, py::arg("depth_radius") = -1,
+      py::arg("extra_edges") = std::vector<std::vector<double>>{},
       "The opening of a held-up garment (thesis 4.3.2) in a metric depth image: roi = (u0, v0, "
       "u1, v1), max_depth (m, 0 = none), exclude = H x W mask of pixels to ignore; cycles within "
       "length_tolerance of expected_length are candidates, ranked by convexity ratio - "
       "length_weight * |length / expected - 1| (0 = the best ratio, the thesis); cycles whose 3-D "
       "points face the camera less than min_facing (|cos| of their plane's normal to the view "
-      "ray; 0 = no test) are not selected. Returns the "
+      "ray; 0 = no test) are not selected; the 3-D output takes each cycle pixel's nearest depth "
+      "within depth_radius px (-1 = the convexity test's 2); extra_edges = [(normal_range, "
+      "threshold[, jump_factor]), ...]: more edge settings whose cycles are candidates too. "
+      "Returns the "
       "detection as a dict (status, counts, candidates and the selected one, cycle, boundary, "
       "abcm_points, timings).");
   m.def(

@@ -22,6 +22,37 @@
 
 namespace hemline::cli {
 
+vision::DepthEdgeOptions parse_edge_setting(const std::string& spec, vision::DepthEdgeOptions e,
+                                            const std::string& who) {
+  std::vector<std::string> parts{""};
+  for (char c : spec)
+    if (c == '/')
+      parts.emplace_back();
+    else
+      parts.back().push_back(c);
+  auto fail = [&] {
+    throw InvalidArgument(to_message(who, ": edge setting '", spec,
+                                     "' is not R/T or R/T/J (normal range px / cosine threshold "
+                                     "/ jump factor), e.g. 2/0.89"));
+  };
+  if (parts.size() < 2 || parts.size() > 3) fail();
+  try {
+    std::size_t n = 0;
+    e.normal_range = std::stoi(parts[0], &n);
+    if (n != parts[0].size()) fail();
+    e.threshold = std::stod(parts[1], &n);
+    if (n != parts[1].size()) fail();
+    if (parts.size() == 3) {
+      e.jump_factor = std::stod(parts[2], &n);
+      if (n != parts[2].size()) fail();
+    }
+  } catch (const std::logic_error&) {  // stoi/stod: no number or out of range
+    fail();
+  }
+  e.validate(to_message(who, ": edge setting '", spec, "'"));
+  return e;
+}
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -174,6 +205,8 @@ void add_detect(CLI::App& app) {
       int normal_range = 2;
       double threshold = 0.89;
       double jump_factor = 0;
+      std::vector<std::string> extra_edges;
+      int depth_radius = -1;
       double agreement = 0.02;
       int consensus = 3;
       std::string hand;
@@ -211,6 +244,12 @@ void add_detect(CLI::App& app) {
     cmd->add_option("--threshold", o->threshold, "Edge where the mean normal cosine is below");
     cmd->add_option("--jump-factor", o->jump_factor,
                     "Depth jumps > this times the depth split surfaces (0 = the plain detector)");
+    cmd->add_option("--depth-radius", o->depth_radius,
+                    "The 3-D output takes each cycle pixel's nearest depth within this many px "
+                    "(-1 = the convexity test's search radius, the thesis)");
+    cmd->add_option("--extra-edges", o->extra_edges,
+                    "More edge settings R/T[/J] (normal range px / cosine threshold / jump "
+                    "factor) whose cycles are candidates too, e.g. 2/0.89");
     cmd->add_option("--hand", o->hand,
                     "Plan the boundary grasp (4.3.3) for this hand (left or right) over the frames "
                     "that agree with the answer; default: no grasp")
@@ -239,9 +278,12 @@ void add_detect(CLI::App& app) {
       opts.length_tolerance = o->length_tolerance;
       opts.length_weight = o->length_weight;
       opts.min_facing = o->min_facing;
+      opts.depth_radius = o->depth_radius;
       opts.edges.normal_range = o->normal_range;
       opts.edges.threshold = o->threshold;
       opts.edges.jump_factor = o->jump_factor;
+      for (const std::string& e : o->extra_edges)
+        opts.extra_edges.push_back(parse_edge_setting(e, opts.edges, "--extra-edges"));
       if (!o->roi.empty()) opts.roi = detect::PixelBox{o->roi[0], o->roi[1], o->roi[2], o->roi[3]};
       opts.validate("hemline detect held");
       // Each frame's detection (on the mean of the --average frames ending at it).

@@ -59,20 +59,22 @@ void add_task(CLI::App& app) {
     double threshold = 0.8;
     std::vector<double> hold;
     double reach = 0.03;
-    double finger_span = -1;
+    std::optional<double> finger_span;
     bool no_reach_check = false;
     bool straight_approach = false;
-    int retries = -1;
-    int look_min_frames = -1;
-    int consensus_frames = -1;
-    double look_agreement = -1;
+    std::optional<int> retries;
+    std::optional<int> look_min_frames;
+    std::optional<int> consensus_frames;
+    std::optional<double> look_agreement;
     std::optional<std::string> cloth_contact;
-    double length_tolerance = -1;
-    int close_gaps = -1;
-    double jump_factor = -1;
+    std::optional<double> length_tolerance;
+    std::optional<int> close_gaps;
+    std::optional<double> jump_factor;
     std::string layer;
-    double length_weight = -1;
-    double min_facing = -1;
+    std::optional<double> length_weight;
+    std::optional<double> min_facing;
+    std::optional<int> depth_radius;
+    std::optional<std::vector<std::string>> extra_edges;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--garment", o->garments,
@@ -104,6 +106,13 @@ void add_task(CLI::App& app) {
                   "Select only cycles whose 3-D points face the camera at least this much (|cos| "
                   "of their plane's normal to the view ray; 0 = no test, the thesis; default: "
                   "the trial's)");
+  cmd->add_option("--extra-edges", o->extra_edges,
+                  "More edge settings R/T[/J] (normal range px / cosine threshold / jump factor) "
+                  "whose cycles are candidates too, e.g. 2/0.89; 'none' = none (default: the "
+                  "trial's)");
+  cmd->add_option("--depth-radius", o->depth_radius,
+                  "A cycle's 3-D points take the depth of the nearest pixel within this many px "
+                  "(-1 = the convexity test's search radius, the thesis; default: the trial's)");
   cmd->add_option("--average", o->average, "Depth frames averaged for each detection");
   cmd->add_option("--length-tolerance", o->length_tolerance,
                   "Cycles within this relative tolerance of the opening's length are candidates "
@@ -162,20 +171,27 @@ void add_task(CLI::App& app) {
       st.held.edges.threshold = o->threshold;
       st.average_frames = o->average;
       st.grasp_reach_m = o->reach;
-      if (o->finger_span >= 0) st.finger_span_m = o->finger_span;
+      if (o->finger_span) st.finger_span_m = *o->finger_span;
       if (o->no_reach_check) st.boundary_reach_check = false;
       if (o->straight_approach) st.free_approach = false;
-      if (o->retries >= 0) st.detect_retries = o->retries;
-      if (o->look_min_frames >= 0) st.look_min_frames = o->look_min_frames;
-      if (o->consensus_frames >= 0) st.consensus_frames = o->consensus_frames;
-      if (o->look_agreement >= 0) st.look_agreement_m = o->look_agreement;
+      if (o->retries) st.detect_retries = *o->retries;
+      if (o->look_min_frames) st.look_min_frames = *o->look_min_frames;
+      if (o->consensus_frames) st.consensus_frames = *o->consensus_frames;
+      if (o->look_agreement) st.look_agreement_m = *o->look_agreement;
       if (o->cloth_contact) st.cloth_contact = *o->cloth_contact;
-      if (o->length_tolerance >= 0) st.held.length_tolerance = o->length_tolerance;
-      if (o->close_gaps >= 0) st.held.close_gaps_px = o->close_gaps;
-      if (o->jump_factor >= 0) st.held.edges.jump_factor = o->jump_factor;
+      if (o->length_tolerance) st.held.length_tolerance = *o->length_tolerance;
+      if (o->close_gaps) st.held.close_gaps_px = *o->close_gaps;
+      if (o->jump_factor) st.held.edges.jump_factor = *o->jump_factor;
       if (!o->layer.empty()) st.grasp_touched_layer = o->layer == "touched";
-      if (o->length_weight >= 0) st.held.length_weight = o->length_weight;
-      if (o->min_facing >= 0) st.held.min_facing = o->min_facing;
+      if (o->length_weight) st.held.length_weight = *o->length_weight;
+      if (o->min_facing) st.held.min_facing = *o->min_facing;
+      if (o->depth_radius) st.held.depth_radius = *o->depth_radius;
+      if (o->extra_edges) {
+        st.held.extra_edges.clear();
+        for (const std::string& e : *o->extra_edges)
+          if (e != "none")
+            st.held.extra_edges.push_back(parse_edge_setting(e, st.held.edges, "--extra-edges"));
+      }
       if (!o->hold.empty()) st.hold_position = {o->hold[0], o->hold[1], o->hold[2]};
       st.camera_elevation_deg = o->cam_elevation;
       st.camera_distance_m = o->cam_distance;

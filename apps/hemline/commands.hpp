@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "hemline/vision/depth_edges.hpp"
+
 namespace hemline::cli {
 
 void add_info(CLI::App& app);
@@ -24,6 +26,12 @@ void add_policy_study(CLI::App& policy);
 nlohmann::json summarize_path(const std::filesystem::path& path);
 /// Human-readable text of a summary.
 std::string summary_text(const nlohmann::json& s);
+
+/// An edge setting from "R/T" or "R/T/J" (normal range in px, cosine threshold, jump factor;
+/// the rest as `base`), e.g. for --extra-edges. @throws InvalidArgument naming `who` and the
+/// text for anything else or an invalid setting.
+vision::DepthEdgeOptions parse_edge_setting(const std::string& spec, vision::DepthEdgeOptions base,
+                                            const std::string& who);
 
 /// The shared data directory: $HEMLINE_SHARED_DATA, else the build's default (../shared/data
 /// beside the source tree). Empty if neither exists.

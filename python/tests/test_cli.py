@@ -218,6 +218,17 @@ def test_detect_held_writes_steps_and_says_what_it_found(tmp_path, spread_sequen
     assert bad.returncode != 0 and "middle" in bad.stderr
     bad = run("detect", "held", seq, "--frame", "1", "--min-facing", "2", check=False)
     assert bad.returncode != 0 and "min facing 2" in bad.stderr
+    out3 = tmp_path / "held3"
+    run("detect", "held", seq, "--frame", "1", "--normal-range", "3", "--threshold", "0.8",
+        "--extra-edges", "2/0.89", "--out", out3)
+    d = json.loads((out3 / "detection.json").read_text())
+    assert d["edge_setting"] in (0, 1) and all(c["edge_setting"] in (0, 1) for c in d["candidates"])
+    for spec, says in (("2", "is not R/T"), ("2/x", "is not R/T"), ("2/0.8/0.1/4", "is not R/T"),
+                       ("2/1.5", "edge setting '2/1.5'")):
+        bad = run("detect", "held", seq, "--frame", "1", "--extra-edges", spec, check=False)
+        assert bad.returncode != 0 and says in bad.stderr, (spec, bad.stderr)
+    bad = run("task", "held", "--trials", "1", "--depth-radius", "-3", check=False)
+    assert bad.returncode != 0 and "depth radius -3" in bad.stderr
 
 
 def test_task_held_writes_trials_table_figures_and_resumes(tmp_path):

@@ -114,6 +114,28 @@ def test_detect_held_on_a_ridge_and_its_options():
         hemline.detect_held(_ridge_depth(), cam, exclude=np.zeros((10, 10), np.uint8))
 
 
+
+def test_detect_held_extra_edge_settings_and_depth_radius():
+    cam = hemline.Camera(hemline.Intrinsics.from_fov(320, 240, 57, 43))
+    # A slit 12 px wide (a lip at 0.8 m around a stadium, the inside at 0.9 m): thick edges
+    # (normals over 3 px, cosine 0.8) merge its sides; the thesis's 2 px / 0.89 keep it open.
+    u, v = np.meshgrid(np.arange(320), np.arange(240))
+    r = np.hypot(u - np.clip(u, 100, 220), v - 120)
+    slit = np.where(r < 6, 0.9, np.minimum(0.8 + 0.0005 * (r - 6) ** 2, 1.0)).astype(np.float32)
+    assert hemline.detect_held(slit, cam, normal_range=3, threshold=0.8)["status"] == "no_cycle"
+    both = hemline.detect_held(slit, cam, normal_range=3, threshold=0.8, extra_edges=[(2, 0.89)])
+    assert both["status"] == "ok" and both["edge_setting"] == 1
+    assert both["candidates"][both["selected"]]["edge_setting"] == 1
+    with pytest.raises(ValueError, match="extra_edges\\[0\\]"):
+        hemline.detect_held(slit, cam, extra_edges=[(2,)])
+    with pytest.raises(ValueError, match="extra edge setting 0"):
+        hemline.detect_held(slit, cam, extra_edges=[(2, 1.5)])
+    # The 3-D output's depth search: any radius >= 0 on the ridge, which is nearest everywhere.
+    d = hemline.detect_held(_ridge_depth(), cam, depth_radius=4)
+    assert d["status"] == "ok" and all(abs(p[2] - 0.8) < 0.02 for p in d["abcm_points"])
+    with pytest.raises(ValueError, match="depth radius"):
+        hemline.detect_held(_ridge_depth(), cam, depth_radius=-2)
+
 def test_initial_grasp_and_boundary_grasp():
     # A tapered flat garment: wide (open) end at +x.
     pts = []

@@ -38,11 +38,14 @@ Eigen::Vector2i nearest(const DepthImage& d, const Eigen::Vector2i& p, int radiu
 
 void HeldOptions::validate(const std::string& who) const {
   edges.validate(who);
+  for (std::size_t i = 0; i < extra_edges.size(); ++i)
+    extra_edges[i].validate(to_message(who, ": extra edge setting ", i));
   corners.validate(who.c_str());
   require(std::isfinite(expected_length_m) && expected_length_m >= 0, who,
           ": expected length must be >= 0");
   require(std::isfinite(length_tolerance) && length_tolerance > 0, who,
           ": length tolerance must be > 0");
+  require(depth_radius >= -1, who, ": depth radius ", depth_radius, " must be >= 0 (or -1)");
   require(search_radius >= 0 && side_offset >= 1 && min_cycle_px >= 3 && fill_holes_px >= 0 &&
               close_gaps_px >= 0,
           who,
@@ -117,26 +120,33 @@ double convexity_ratio(const std::vector<Eigen::Vector2i>& c, const DepthImage& 
   return tested > 0 ? static_cast<double>(good) / tested : 0.0;
 }
 
-HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const HeldOptions& o,
-                          const BinaryImage* exclude) {
-  const auto t0 = Clock::now();
-  o.validate("detect_held");
+namespace {
+
+// One edge setting's pass: the edge map (the region of interest, the depth cut, the exclusion
+// mask, gap closing, hole filling), its thinning, the skeleton graph with the convexity
+// pre-test, and the graph's simple cycles.
+struct EdgePass {
+  BinaryImage edges, thinned;
+  topology::SkeletonGraph graph;
+  std::vector<int> kept;  ///< graph edges left by the pre-test (the search's edge k = kept[k])
+  int prefiltered = 0;
+  topology::CycleSearch search;
+  double edges_ms = 0, thinning_ms = 0, graph_ms = 0, cycles_ms = 0;
+};
+
+EdgePass edge_pass(const DepthImage& depth, const Camera& camera, const HeldOptions& o,
+                   const vision::DepthEdgeOptions& eo, const BinaryImage* exclude) {
   const Intrinsics& K = camera.intrinsics();
-  require(depth.width() == K.width && depth.height() == K.height, "detect_held: depth is ",
-          depth.width(), " x ", depth.height(), ", the camera ", K.width, " x ", K.height);
-  require(!exclude || (exclude->width() == K.width && exclude->height() == K.height),
-          "detect_held: the exclusion mask is ", exclude ? exclude->width() : 0, " x ",
-          exclude ? exclude->height() : 0, ", the camera ", K.width, " x ", K.height);
-  HeldDetection out;
+  EdgePass p;
   auto t = Clock::now();
   if (o.roi) {
     // Edges of the region of interest only: computed on a crop with a margin that covers the
     // median, normal and angle neighbourhoods (so the ROI's pixels equal a whole-image run),
     // by the camera whose principal point is shifted by the crop's offset.
-    const int m = o.edges.median / 2 + o.edges.normal_range + o.edges.angle_range + 3;
+    const int m = eo.median / 2 + eo.normal_range + eo.angle_range + 3;
     const int u0 = std::max(0, o.roi->u0 - m), v0 = std::max(0, o.roi->v0 - m);
     const int u1 = std::min(K.width, o.roi->u1 + m), v1 = std::min(K.height, o.roi->v1 + m);
-    out.edges = BinaryImage(K.width, K.height, 0);
+    p.edges = BinaryImage(K.width, K.height, 0);
     if (u0 < u1 && v0 < v1) {
       DepthImage crop(u1 - u0, v1 - v0);
       for (int v = v0; v < v1; ++v)
@@ -147,33 +157,32 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
       Kc.cx -= u0;
       Kc.cy -= v0;
       const BinaryImage e =
-          vision::depth_normal_edges(crop, Camera(Kc, camera.X_world_camera()), o.edges);
+          vision::depth_normal_edges(crop, Camera(Kc, camera.X_world_camera()), eo);
       for (int v = v0; v < v1; ++v)
-        for (int u = u0; u < u1; ++u) out.edges(u, v) = e(u - u0, v - v0);
+        for (int u = u0; u < u1; ++u) p.edges(u, v) = e(u - u0, v - v0);
     }
   } else {
-    out.edges = vision::depth_normal_edges(depth, camera, o.edges);
+    p.edges = vision::depth_normal_edges(depth, camera, eo);
   }
   // The region of interest: the box, and depth up to max_depth_m (cut after the edge detection,
   // so that the cut itself makes no edge).
   const float lim = o.max_depth_m > 0 ? static_cast<float>(o.max_depth_m)
                                       : std::numeric_limits<float>::infinity();
-  for (int v = 0; v < depth.height(); ++v)
-    for (int u = 0; u < depth.width(); ++u)
+  const int W = depth.width(), H = depth.height();
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
       if ((o.roi && (u < o.roi->u0 || u >= o.roi->u1 || v < o.roi->v0 || v >= o.roi->v1)) ||
           !(depth(u, v) <= lim) || (exclude && (*exclude)(u, v)))
-        out.edges(u, v) = 0;
+        p.edges(u, v) = 0;
   if (o.close_gaps_px > 0) {
-    const int W = depth.width(), H = depth.height();
-    cv::Mat m(H, W, CV_8U, out.edges.data());
+    cv::Mat m(H, W, CV_8U, p.edges.data());
     const int k = 2 * o.close_gaps_px + 1;
     cv::dilate(m, m, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
   }
   if (o.fill_holes_px > 0) {
-    const int W = depth.width(), H = depth.height();
     cv::Mat holes(H, W, CV_8U);
     for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) holes.at<std::uint8_t>(v, u) = out.edges(u, v) ? 0 : 1;
+      for (int u = 0; u < W; ++u) holes.at<std::uint8_t>(v, u) = p.edges(u, v) ? 0 : 1;
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(holes, labels, stats, centroids, 4, CV_32S);
     std::vector<std::uint8_t> fill(static_cast<std::size_t>(n), 0);
@@ -185,40 +194,68 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
     }
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u)
-        if (fill[static_cast<std::size_t>(labels.at<int>(v, u))]) out.edges(u, v) = 1;
+        if (fill[static_cast<std::size_t>(labels.at<int>(v, u))]) p.edges(u, v) = 1;
   }
-  out.edges_ms = ms_since(t);
+  p.edges_ms = ms_since(t);
   t = Clock::now();
-  out.thinned = vision::zhang_suen_thinning(out.edges);
-  out.thinning_ms = ms_since(t);
+  p.thinned = vision::zhang_suen_thinning(p.edges);
+  p.thinning_ms = ms_since(t);
   t = Clock::now();
-  topology::SkeletonGraph g = topology::skeleton_graph(out.thinned);
+  p.graph = topology::skeleton_graph(p.thinned);
   // Long edges that fail the convexity test cannot be the rim: dropped before the search.
-  std::vector<int> kept;
-  for (int e = 0; e < static_cast<int>(g.edges.size()); ++e) {
-    const auto& p = g.edges[e].path;
-    if (static_cast<int>(p.size()) >= o.prefilter_min_edge_px &&
-        convexity_ratio(p, depth, o.search_radius, o.side_offset, g.edges[e].a == g.edges[e].b) <
-            o.prefilter_min_ratio) {
-      ++out.prefiltered_edges;
+  for (int e = 0; e < static_cast<int>(p.graph.edges.size()); ++e) {
+    const auto& path = p.graph.edges[e].path;
+    if (static_cast<int>(path.size()) >= o.prefilter_min_edge_px &&
+        convexity_ratio(path, depth, o.search_radius, o.side_offset,
+                        p.graph.edges[e].a == p.graph.edges[e].b) < o.prefilter_min_ratio) {
+      ++p.prefiltered;
       continue;
     }
-    kept.push_back(e);
+    p.kept.push_back(e);
   }
   std::vector<topology::MultigraphEdge> me;
-  for (int e : kept) me.push_back({g.edges[e].a, g.edges[e].b});
-  out.graph_vertices = static_cast<int>(g.vertices.size());
-  out.graph_edges = static_cast<int>(g.edges.size());
-  out.graph_ms = ms_since(t);
+  for (int e : p.kept) me.push_back({p.graph.edges[e].a, p.graph.edges[e].b});
+  p.graph_ms = ms_since(t);
   t = Clock::now();
-  const topology::CycleSearch cs = topology::simple_cycles(out.graph_vertices, me, o.limits);
-  out.cycles = cs.cycles.size();
-  out.search_complete = cs.complete;
-  out.cycles_ms = ms_since(t);
+  p.search = topology::simple_cycles(static_cast<int>(p.graph.vertices.size()), me, o.limits);
+  p.cycles_ms = ms_since(t);
+  return p;
+}
+
+}  // namespace
+
+HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const HeldOptions& o,
+                          const BinaryImage* exclude) {
+  const auto t0 = Clock::now();
+  o.validate("detect_held");
+  const Intrinsics& K = camera.intrinsics();
+  require(depth.width() == K.width && depth.height() == K.height, "detect_held: depth is ",
+          depth.width(), " x ", depth.height(), ", the camera ", K.width, " x ", K.height);
+  require(!exclude || (exclude->width() == K.width && exclude->height() == K.height),
+          "detect_held: the exclusion mask is ", exclude ? exclude->width() : 0, " x ",
+          exclude ? exclude->height() : 0, ", the camera ", K.width, " x ", K.height);
+  HeldDetection out;
+  // Each edge setting's cycles are candidates; the selection runs over all of them.
+  std::vector<EdgePass> passes;
+  passes.push_back(edge_pass(depth, camera, o, o.edges, exclude));
+  for (const auto& eo : o.extra_edges) passes.push_back(edge_pass(depth, camera, o, eo, exclude));
+  for (const EdgePass& p : passes) {
+    out.graph_vertices += static_cast<int>(p.graph.vertices.size());
+    out.graph_edges += static_cast<int>(p.graph.edges.size());
+    out.prefiltered_edges += p.prefiltered;
+    out.cycles += p.search.cycles.size();
+    out.search_complete = out.search_complete && p.search.complete;
+    out.edges_ms += p.edges_ms;
+    out.thinning_ms += p.thinning_ms;
+    out.graph_ms += p.graph_ms;
+    out.cycles_ms += p.cycles_ms;
+  }
+  auto t = Clock::now();
   t = Clock::now();
+  const int depth_radius = o.depth_radius >= 0 ? o.depth_radius : o.search_radius;
   auto point_of = [&](const Eigen::Vector2i& p) -> std::optional<Eigen::Vector3d> {
     // View ray at p ∩ the plane parallel to the image through the nearest pixel's point.
-    const Eigen::Vector2i s = nearest(depth, p, o.search_radius);
+    const Eigen::Vector2i s = nearest(depth, p, depth_radius);
     if (s.x() < 0) return std::nullopt;
     return camera.unproject(p.x(), p.y(), depth(s.x(), s.y()));
   };
@@ -226,11 +263,11 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
   // (±kHalf pixels), so that a cycle running along a depth jump does not zig-zag between the
   // near and the far surface (which would inflate its length).
   constexpr int kHalf = 4;
-  auto cycle_points = [&](const std::vector<Eigen::Vector2i>& px) {
+  auto cycle_points = [&](const std::vector<Eigen::Vector2i>& px, int radius) {
     const int n = static_cast<int>(px.size());
     std::vector<float> z(static_cast<std::size_t>(n), std::numeric_limits<float>::quiet_NaN());
     for (int k = 0; k < n; ++k) {
-      const Eigen::Vector2i s = nearest(depth, px[static_cast<std::size_t>(k)], o.search_radius);
+      const Eigen::Vector2i s = nearest(depth, px[static_cast<std::size_t>(k)], radius);
       if (s.x() >= 0) z[static_cast<std::size_t>(k)] = depth(s.x(), s.y());
     }
     std::vector<Eigen::Vector3d> pts;
@@ -255,60 +292,67 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
   double best_ratio = -1, best_score = -std::numeric_limits<double>::infinity();
   bool best_meets = false;
   int edge_on = 0;  // candidates of the expected length whose points face the camera too little
-  for (const auto& c : cs.cycles) {
-    std::vector<int> edges;
-    for (int k : c) edges.push_back(kept[k]);
-    const std::vector<Eigen::Vector2i> px = g.cycle_pixels(edges);
-    if (static_cast<int>(px.size()) < o.min_cycle_px) continue;
-    const auto pts = cycle_points(px).first;
-    double len = 0;
-    for (std::size_t k = 0; k + 4 < pts.size(); k += 4) len += (pts[k + 4] - pts[k]).norm();
-    if (pts.size() >= 8) len += (pts.front() - pts[(pts.size() - 1) / 4 * 4]).norm();
-    HeldDetection::Candidate& cand = out.candidates.emplace_back();
-    cand.length_m = len;
-    for (std::size_t k = 0; k < pts.size(); k += 4) cand.points.push_back(X * pts[k]);
-    cand.length_ok =
-        o.expected_length_m <= 0 || std::abs(len / o.expected_length_m - 1) <= o.length_tolerance;
-    if (!cand.length_ok) continue;
-    const double r = convexity_ratio(px, depth, o.search_radius, o.side_offset, true);
-    cand.convex_ratio = r;
-    // Facing of the cycle's points, one per pixel (the camera's own sampling: a stretch along a
-    // depth jump, few pixels but long in 3-D, weighs little; measured better on the knit cap
-    // than the 1 cm points, 116 vs 113 of 150 trials at 0.2).
-    if (pts.size() >= 3) cand.facing = loop_shape(pts, Eigen::Vector3d::Zero()).facing;
-    if (cand.facing < o.min_facing) {
-      ++edge_on;
-      continue;
+  for (std::size_t pass = 0; pass < passes.size(); ++pass)
+    for (const auto& c : passes[pass].search.cycles) {
+      std::vector<int> edges;
+      for (int k : c) edges.push_back(passes[pass].kept[k]);
+      const std::vector<Eigen::Vector2i> px = passes[pass].graph.cycle_pixels(edges);
+      if (static_cast<int>(px.size()) < o.min_cycle_px) continue;
+      const auto pts = cycle_points(px, o.search_radius).first;
+      double len = 0;
+      for (std::size_t k = 0; k + 4 < pts.size(); k += 4) len += (pts[k + 4] - pts[k]).norm();
+      if (pts.size() >= 8) len += (pts.front() - pts[(pts.size() - 1) / 4 * 4]).norm();
+      HeldDetection::Candidate& cand = out.candidates.emplace_back();
+      cand.edge_setting = static_cast<int>(pass);
+      cand.length_m = len;
+      for (std::size_t k = 0; k < pts.size(); k += 4) cand.points.push_back(X * pts[k]);
+      cand.length_ok =
+          o.expected_length_m <= 0 || std::abs(len / o.expected_length_m - 1) <= o.length_tolerance;
+      if (!cand.length_ok) continue;
+      const double r = convexity_ratio(px, depth, o.search_radius, o.side_offset, true);
+      cand.convex_ratio = r;
+      // Facing of the cycle's points, one per pixel (the camera's own sampling: a stretch along a
+      // depth jump, few pixels but long in 3-D, weighs little; measured better on the knit cap
+      // than the 1 cm points, 116 vs 113 of 150 trials at 0.2).
+      if (pts.size() >= 3) cand.facing = loop_shape(pts, Eigen::Vector3d::Zero()).facing;
+      if (cand.facing < o.min_facing) {
+        ++edge_on;
+        continue;
+      }
+      // The thesis: the best ratio (among cycles of the expected length); with a length weight,
+      // cycles that reach the minimal ratio are ranked by ratio − weight · |length / expected − 1|
+      // (and before every cycle below it).
+      const bool meets = r >= o.min_convex_ratio;
+      const double score = meets && o.length_weight > 0 && o.expected_length_m > 0
+                               ? r - o.length_weight * std::abs(len / o.expected_length_m - 1)
+                               : r;
+      if (std::pair(meets, score) > std::pair(best_meets, best_score)) {
+        best_meets = meets;
+        best_score = score;
+        best_ratio = r;
+        out.cycle_px = px;
+        out.convex_ratio = r;
+        out.length_m = len;
+        out.selected = static_cast<int>(out.candidates.size()) - 1;
+        out.edge_setting = static_cast<int>(pass);
+      }
     }
-    // The thesis: the best ratio (among cycles of the expected length); with a length weight,
-    // cycles that reach the minimal ratio are ranked by ratio − weight · |length / expected − 1|
-    // (and before every cycle below it).
-    const bool meets = r >= o.min_convex_ratio;
-    const double score = meets && o.length_weight > 0 && o.expected_length_m > 0
-                             ? r - o.length_weight * std::abs(len / o.expected_length_m - 1)
-                             : r;
-    if (std::pair(meets, score) > std::pair(best_meets, best_score)) {
-      best_meets = meets;
-      best_score = score;
-      best_ratio = r;
-      out.cycle_px = px;
-      out.convex_ratio = r;
-      out.length_m = len;
-      out.selected = static_cast<int>(out.candidates.size()) - 1;
-    }
-  }
   out.select_ms = ms_since(t);
+  // The pictures: the edge map and skeleton the selected cycle came from (else the first's).
+  out.edges = std::move(passes[static_cast<std::size_t>(out.edge_setting)].edges);
+  out.thinned = std::move(passes[static_cast<std::size_t>(out.edge_setting)].thinned);
   auto finish = [&](HeldStatus s, std::string msg) {
     out.status = s;
     out.message = std::move(msg);
     out.total_ms = ms_since(t0);
     return out;
   };
-  if (cs.cycles.empty())
+  if (out.cycles == 0)
     return finish(HeldStatus::NoCycle,
-                  to_message("no cycle in the skeleton graph (", out.graph_edges, " edges, ",
-                             out.prefiltered_edges, " dropped by the convexity pre-test)",
-                             cs.complete ? "" : "; the cycle search hit its limit"));
+                  to_message("no cycle in the skeleton graph", passes.size() > 1 ? "s" : "", " (",
+                             out.graph_edges, " edges, ", out.prefiltered_edges,
+                             " dropped by the convexity pre-test)",
+                             out.search_complete ? "" : "; the cycle search hit its limit"));
   if (best_ratio < o.min_convex_ratio)
     return finish(HeldStatus::NoMatch,
                   to_message(out.cycles, " cycles, none ",
@@ -322,7 +366,7 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
   std::vector<Eigen::Vector3d> chain;
   std::vector<Eigen::Vector2d> chain2;
   {
-    const auto [pts, at] = cycle_points(out.cycle_px);
+    const auto [pts, at] = cycle_points(out.cycle_px, depth_radius);
     for (std::size_t k = 0; k < pts.size(); ++k) {
       chain.push_back(X * pts[k]);
       chain2.push_back(out.cycle_px[static_cast<std::size_t>(at[k])].cast<double>());
@@ -409,12 +453,14 @@ std::string to_json(const HeldDetection& h) {
   for (const auto& p : h.abcm_points) pts.push_back(detail::json_vec3(p));
   json cands = json::array();
   for (const auto& c : h.candidates)
-    cands.push_back({{"length_m", c.length_m},
+    cands.push_back({{"edge_setting", c.edge_setting},
+                     {"length_m", c.length_m},
                      {"convex_ratio", c.convex_ratio},
                      {"facing", c.facing},
                      {"length_ok", c.length_ok}});
   j["candidates"] = cands;
   j["selected"] = h.selected;
+  j["edge_setting"] = h.edge_setting;
   j["cycle_px"] = cyc;
   j["boundary"] = bnd;
   j["abcm_points"] = pts;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -352,6 +353,92 @@ TEST(DetectHeld, CandidatesRecordWhyTheSelectedCycleWon) {
   const std::string js = to_json(h);
   EXPECT_NE(js.find("\"candidates\""), std::string::npos);
   EXPECT_NE(js.find("\"selected\": " + std::to_string(h.selected)), std::string::npos);
+}
+
+// A narrow opening: a lip 0.8 m away around a stadium (the segment u = 100…220, v = 120,
+// widened by 6 px), a far interior (0.9 m) 12 px wide, the outside falling away as a parabola.
+DepthImage narrow_slit() {
+  DepthImage d(320, 240);
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const double r = std::hypot(u - std::clamp(u, 100, 220), v - 120.0);
+      d(u, v) = static_cast<float>(r < 6 ? 0.9 : std::min(0.8 + 0.0005 * (r - 6) * (r - 6), 1.0));
+    }
+  return d;
+}
+
+TEST(DetectHeld, ExtraEdgeSettingsKeepANarrowOpeningThickEdgesClose) {
+  const DepthImage d = narrow_slit();
+  HeldOptions thick;  // the held trial's edges: normals over ±3 px, cosine 0.8
+  thick.edges.normal_range = 3;
+  thick.edges.threshold = 0.8;
+  const HeldDetection t = detect_held(d, cam(), thick);
+  EXPECT_EQ(t.status, HeldStatus::NoCycle) << t.message;  // the two sides' bands merge
+  HeldOptions fine;                                       // the thesis's defaults: ±2 px, 0.89
+  const HeldDetection f = detect_held(d, cam(), fine);
+  ASSERT_EQ(f.status, HeldStatus::Ok) << f.message;
+  // Both: the thick setting's pass finds nothing, the fine one's cycle is selected, and the
+  // result is the fine setting's alone (its pictures too).
+  HeldOptions both = thick;
+  both.extra_edges = {fine.edges};
+  const HeldDetection b = detect_held(d, cam(), both);
+  ASSERT_EQ(b.status, HeldStatus::Ok) << b.message;
+  EXPECT_EQ(b.edge_setting, 1);
+  ASSERT_GE(b.selected, 0);
+  EXPECT_EQ(b.candidates[static_cast<std::size_t>(b.selected)].edge_setting, 1);
+  EXPECT_EQ(b.cycle_px, f.cycle_px);
+  EXPECT_EQ(b.length_m, f.length_m);
+  EXPECT_EQ(b.cycles, t.cycles + f.cycles);
+  EXPECT_EQ(b.edges.pixels(), f.edges.pixels());
+  // The stadium's perimeter, 2 · 120 px + 2π · 6 px, at 0.8 m.
+  const double perimeter = (240 + 2 * M_PI * 6) * 0.8 / cam().intrinsics().fx;
+  EXPECT_NEAR(b.length_m, perimeter, 0.1 * perimeter);
+  EXPECT_NE(to_json(b).find("\"edge_setting\": 1"), std::string::npos);
+  // A setting that repeats the first adds its candidates again and changes nothing else.
+  HeldOptions twice = fine;
+  twice.extra_edges = {fine.edges};
+  const HeldDetection w = detect_held(d, cam(), twice);
+  EXPECT_EQ(w.cycle_px, f.cycle_px);
+  EXPECT_EQ(w.candidates.size(), 2 * f.candidates.size());
+  EXPECT_EQ(w.edge_setting, 0);  // ties: the first
+  both.extra_edges[0].threshold = 1.5;
+  EXPECT_INVALID(detect_held(d, cam(), both), "extra edge setting 0");
+}
+
+TEST(DetectHeld, DepthRadiusPutsTheOutputOnTheNearLip) {
+  // A convex lip (radius 50 px, 0.8 m, rising to 0.818 m at 44 px) in front of a far surface
+  // (1.1 m; 1.0 m inside): the inner part of its edge band (< 53 px) is masked, so the skeleton
+  // runs ~3–4 px outside the lip, where the depth within 2 px is the far surface's.
+  DepthImage d(320, 240);
+  BinaryImage mask(320, 240, 0);
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const double r = std::hypot(u - 160.0, v - 120.0);
+      d(u, v) = static_cast<float>(r > 50 ? 1.1 : r >= 44 ? 0.8 + 0.003 * (50 - r) : 1.0);
+      mask(u, v) = r < 53;
+    }
+  HeldOptions o;
+  o.search_radius = 5;  // the convexity test reaches the lip …
+  o.side_offset = 7;
+  o.depth_radius = 2;  // … the 3-D points do not
+  const HeldDetection off = detect_held(d, cam(), o, &mask);
+  ASSERT_EQ(off.status, HeldStatus::Ok) << off.message;
+  int far = 0;
+  for (const auto& p : off.abcm_points) far += p.z() > 0.95;
+  EXPECT_GT(far, static_cast<int>(off.abcm_points.size()) / 2) << "of " << off.abcm_points.size();
+  for (int r : {-1, 6}) {  // -1: the search radius, 5
+    o.depth_radius = r;
+    const HeldDetection on = detect_held(d, cam(), o, &mask);
+    ASSERT_EQ(on.status, HeldStatus::Ok) << on.message;
+    // The selection does not use it: the same cycle, length and candidates.
+    EXPECT_EQ(on.cycle_px, off.cycle_px);
+    EXPECT_EQ(on.length_m, off.length_m);
+    ASSERT_GE(on.abcm_points.size(), 10U);
+    for (const auto& p : on.abcm_points) EXPECT_NEAR(p.z(), 0.8, 0.02) << r;
+    for (const auto& p : on.boundary) EXPECT_NEAR(p.z(), 0.8, 0.02) << r;
+  }
+  o.depth_radius = -2;
+  EXPECT_INVALID(detect_held(d, cam(), o), "depth radius");
 }
 
 TEST(DetectHeld, FlatSceneHasNoCycleAndLimitsAreReported) {

@@ -23,6 +23,11 @@ struct PixelBox {
 
 struct HeldOptions {
   vision::DepthEdgeOptions edges;
+  /// More edge settings whose cycles are candidates too (each its own edge map, skeleton graph
+  /// and cycle search; the selection runs over all candidates): e.g. finer normals, whose thin
+  /// edges keep apart the two sides of a narrow stretch of a rim that thick edges merge. Empty =
+  /// `edges` alone (the thesis).
+  std::vector<vision::DepthEdgeOptions> extra_edges;
   std::optional<PixelBox> roi;  ///< region of interest (e.g. around the hand); else the image
   /// Edge pixels whose depth is beyond this (m) or missing are dropped, e.g. the background
   /// behind a held garment (the region of interest in depth); 0 = no limit.
@@ -30,8 +35,11 @@ struct HeldOptions {
   double expected_length_m = 0.0;  ///< opening circumference; 0 = no length criterion
   double length_tolerance = 0.5;   ///< accepted: |length / expected − 1| ≤ this
   int search_radius = 2;           ///< p*: nearest pixel within this of an edge pixel
-  int side_offset = 4;             ///< the left/right pixels of the convexity test
-  double min_convex_ratio = 0.5;   ///< the selected cycle must reach this
+  /// The 3-D points of a cycle (its length, facing, corners, ABCM points) take the depth of the
+  /// nearest pixel within this many pixels; −1 = search_radius (the thesis: one p* for both).
+  int depth_radius = -1;
+  int side_offset = 4;            ///< the left/right pixels of the convexity test
+  double min_convex_ratio = 0.5;  ///< the selected cycle must reach this
   /// 0: the cycle with the best convexity ratio is selected (the thesis). > 0: among the cycles
   /// that reach min_convex_ratio, the best ratio − length_weight · |length / expected − 1| (a
   /// piece of the rim closed by a fold is shorter than the rim).
@@ -67,9 +75,10 @@ struct HeldDetection {
   HeldStatus status = HeldStatus::NoCycle;
   std::string message;
   BinaryImage edges, thinned;
+  /// Summed over the edge settings (as the timings below)
   int graph_vertices = 0, graph_edges = 0, prefiltered_edges = 0;
   std::size_t cycles = 0;
-  bool search_complete = true;  ///< false: the cycle limit was hit (the result may miss cycles)
+  bool search_complete = true;  ///< false: a cycle limit was hit (the result may miss cycles)
   std::vector<Eigen::Vector2i> cycle_px;  ///< the selected cycle, closed
   double convex_ratio = 0;
   /// 3-D length of the cycle, sampled every 4 px (no staircase excess), its depth median-filtered
@@ -83,6 +92,7 @@ struct HeldDetection {
   /// why the selected one won: its 3-D length, convexity ratio, whether the length is within the
   /// tolerance, and its points (world; the median-filtered depth, every 4th pixel).
   struct Candidate {
+    int edge_setting = 0;  ///< 0: HeldOptions::edges, k: extra_edges[k − 1]
     double length_m = 0, convex_ratio = 0;
     double facing = 0;  ///< `loop_shape`'s facing of its points (computed when length_ok)
     bool length_ok = false;
@@ -92,6 +102,7 @@ struct HeldDetection {
   /// Index into candidates of the best-ranked one (the cycle above; with NoMatch below the
   /// minimal ratio); −1: no candidate.
   int selected = -1;
+  int edge_setting = 0;  ///< the selected cycle's (the pictures edges/thinned are its)
   double edges_ms = 0, thinning_ms = 0, graph_ms = 0, cycles_ms = 0, select_ms = 0, total_ms = 0;
 };
 
