@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -336,6 +337,22 @@ void bind_detect(py::module_& m) {
       "How open a loop of points (N x 3) is and how squarely it faces eye: {'openness' "
       "(sqrt(l2 / l1) of its PCA: 1 round, ~0 a slit), 'facing' (|cos| of its plane's normal to "
       "the ray from its centre to eye: 1 facing, 0 edge-on)}.");
+  m.def(
+      "cycle_depths",
+      [](py::array_t<float, py::array::c_style | py::array::forcecast> depth,
+         const std::vector<std::array<int, 2>>& chain, int r0, int r1) {
+        std::vector<Eigen::Vector2i> px;
+        for (const auto& p : chain) px.emplace_back(p[0], p[1]);
+        const std::vector<float> z =
+            detect::cycle_depths(image_from(depth, "cycle_depths"), px, r0, r1);
+        py::array_t<float> out(static_cast<py::ssize_t>(z.size()));
+        std::copy(z.begin(), z.end(), out.mutable_data());
+        return out;
+      },
+      py::arg("depth"), py::arg("chain"), py::arg("r0") = 2, py::arg("r1") = 2,
+      "The depth of each pixel (u, v) of a closed chain: the nearest depth within r0 px; with r1 "
+      "> r0 the nearest within one of r0 ... r1 px, chosen along the chain for the least depth "
+      "change (+ 1 mm per pixel and radius step). NaN: none within r1.");
   m.def(
       "frame_consensus",
       [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& loops,

@@ -135,6 +135,16 @@ def test_detect_held_extra_edge_settings_and_depth_radius():
     assert d["status"] == "ok" and all(abs(p[2] - 0.8) < 0.02 for p in d["abcm_points"])
     with pytest.raises(ValueError, match="depth radius"):
         hemline.detect_held(_ridge_depth(), cam, depth_radius=-2)
+    # cycle_depths: a chain over a far surface (1.0 m) beside a lip (0.8 m), 2 px away at its
+    # ends, 3 px for u = 20 ... 39 (within 2 px of u = 22 ... 37 only the far surface).
+    lip = np.ones((30, 60), np.float32)
+    lip[8, :20] = lip[8, 40:] = lip[7, 20:40] = 0.8
+    chain = [(u, 10) for u in range(10, 50)]
+    p_star = hemline.cycle_depths(lip, chain, 2, 2)
+    assert np.all((p_star == 1.0) == [22 <= u < 38 for u, _ in chain])
+    assert np.all(hemline.cycle_depths(lip, chain, 2, 4) == np.float32(0.8))
+    with pytest.raises(ValueError, match="cycle_depths"):
+        hemline.cycle_depths(lip, chain, 3, 2)
 
 def test_initial_grasp_and_boundary_grasp():
     # A tapered flat garment: wide (open) end at +x.

@@ -34,6 +34,8 @@ Eigen::Vector2i nearest(const DepthImage& d, const Eigen::Vector2i& p, int radiu
   return best;
 }
 
+constexpr double kRadiusCost = 0.001;  // m per pixel and radius step (see cycle_depths)
+
 }  // namespace
 
 void HeldOptions::validate(const std::string& who) const {
@@ -92,6 +94,71 @@ LoopShape loop_shape(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vect
   const Eigen::Vector3d ev = es.eigenvalues();
   return {ev(2) > 0 ? std::sqrt(std::max(0.0, ev(1)) / ev(2)) : 0.0,
           std::abs(es.eigenvectors().col(0).dot((eye - c).normalized()))};
+}
+
+std::vector<float> cycle_depths(const DepthImage& d, const std::vector<Eigen::Vector2i>& px, int r0,
+                                int r1) {
+  require(r0 >= 0 && r1 >= r0 && r1 - r0 < 255, "cycle_depths: radii ", r0, " ... ", r1,
+          " must satisfy 0 <= r0 <= r1 < r0 + 255");
+  const std::size_t n = px.size();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const int K = r1 - r0 + 1;
+  std::vector<float> z(n * static_cast<std::size_t>(K), nan);  // z[k K + j]: radius r0 + j
+  for (std::size_t k = 0; k < n; ++k)
+    for (int j = 0; j < K; ++j) {
+      const Eigen::Vector2i s = nearest(d, px[k], r0 + j);
+      if (s.x() >= 0) z[k * K + static_cast<std::size_t>(j)] = d(s.x(), s.y());
+    }
+  std::vector<float> out(n, nan);
+  if (K == 1) {
+    for (std::size_t k = 0; k < n; ++k) out[k] = z[k];
+    return out;
+  }
+  std::vector<std::size_t> at;  // pixels with a depth within r1
+  for (std::size_t k = 0; k < n; ++k)
+    if (std::isfinite(z[k * K + static_cast<std::size_t>(K - 1)])) at.push_back(k);
+  const std::size_t m = at.size();
+  if (m == 0) return out;
+  const double inf = std::numeric_limits<double>::infinity();
+  auto zs = [&](std::size_t i, int j) {  // the i-th pixel with depth, state j
+    return static_cast<double>(z[at[i] * K + static_cast<std::size_t>(j)]);
+  };
+  std::vector<std::uint8_t> back(m * static_cast<std::size_t>(K));
+  std::vector<double> cost(static_cast<std::size_t>(K)), next(static_cast<std::size_t>(K));
+  std::vector<std::uint8_t> path(m), best_path;
+  double best_total = inf;
+  for (int s0 = 0; s0 < K; ++s0) {  // the first pixel's state fixed: the cycle closes on it
+    if (!std::isfinite(zs(0, s0))) continue;
+    for (int j = 0; j < K; ++j) cost[static_cast<std::size_t>(j)] = j == s0 ? j * kRadiusCost : inf;
+    for (std::size_t i = 1; i < m; ++i) {
+      for (int j = 0; j < K; ++j) {
+        double b = inf;
+        int arg = 0;
+        if (std::isfinite(zs(i, j)))
+          for (int q = 0; q < K; ++q) {
+            const double c = cost[static_cast<std::size_t>(q)] + std::abs(zs(i - 1, q) - zs(i, j));
+            if (c < b) b = c, arg = q;
+          }
+        next[static_cast<std::size_t>(j)] = b + j * kRadiusCost;
+        back[i * K + static_cast<std::size_t>(j)] = static_cast<std::uint8_t>(arg);
+      }
+      std::swap(cost, next);
+    }
+    double total = inf;
+    int last = 0;
+    for (int j = 0; j < K; ++j) {
+      const double c = cost[static_cast<std::size_t>(j)] + std::abs(zs(m - 1, j) - zs(0, s0));
+      if (c < total) total = c, last = j;
+    }
+    if (!(total < best_total)) continue;
+    best_total = total;
+    path[m - 1] = static_cast<std::uint8_t>(last);
+    for (std::size_t i = m - 1; i > 0; --i) path[i - 1] = back[i * K + path[i]];
+    best_path = path;
+  }
+  for (std::size_t i = 0; i < m && !best_path.empty(); ++i)
+    out[at[i]] = static_cast<float>(zs(i, best_path[i]));
+  return out;
 }
 
 double convexity_ratio(const std::vector<Eigen::Vector2i>& c, const DepthImage& d, int radius,
@@ -253,23 +320,15 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
   auto t = Clock::now();
   t = Clock::now();
   const int depth_radius = o.depth_radius >= 0 ? o.depth_radius : o.search_radius;
-  auto point_of = [&](const Eigen::Vector2i& p) -> std::optional<Eigen::Vector3d> {
-    // View ray at p ∩ the plane parallel to the image through the nearest pixel's point.
-    const Eigen::Vector2i s = nearest(depth, p, depth_radius);
-    if (s.x() < 0) return std::nullopt;
-    return camera.unproject(p.x(), p.y(), depth(s.x(), s.y()));
-  };
-  // The cycle in 3-D (camera frame): each pixel's nearest depth, median-filtered along the cycle
+
+  // The cycle in 3-D (camera frame): each pixel's nearest depth (within `radius`; beyond the
+  // search radius chosen along the cycle, cycle_depths), median-filtered along the cycle
   // (±kHalf pixels), so that a cycle running along a depth jump does not zig-zag between the
   // near and the far surface (which would inflate its length).
   constexpr int kHalf = 4;
   auto cycle_points = [&](const std::vector<Eigen::Vector2i>& px, int radius) {
     const int n = static_cast<int>(px.size());
-    std::vector<float> z(static_cast<std::size_t>(n), std::numeric_limits<float>::quiet_NaN());
-    for (int k = 0; k < n; ++k) {
-      const Eigen::Vector2i s = nearest(depth, px[static_cast<std::size_t>(k)], radius);
-      if (s.x() >= 0) z[static_cast<std::size_t>(k)] = depth(s.x(), s.y());
-    }
+    const std::vector<float> z = cycle_depths(depth, px, std::min(o.search_radius, radius), radius);
     std::vector<Eigen::Vector3d> pts;
     std::vector<int> at;
     std::vector<float> win;
@@ -365,11 +424,13 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
   // 3-D: the corner polygon and the 1 cm points.
   std::vector<Eigen::Vector3d> chain;
   std::vector<Eigen::Vector2d> chain2;
+  std::vector<double> chain_z;  // camera frame
   {
     const auto [pts, at] = cycle_points(out.cycle_px, depth_radius);
     for (std::size_t k = 0; k < pts.size(); ++k) {
       chain.push_back(X * pts[k]);
       chain2.push_back(out.cycle_px[static_cast<std::size_t>(at[k])].cast<double>());
+      chain_z.push_back(pts[k].z());
     }
   }
   if (chain.size() >= 8) {
@@ -379,10 +440,14 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
       corners.clear();
       for (int k = 0; k < 12; ++k) corners.push_back(static_cast<int>(curve.size() * k / 12));
     }
+    // Each corner: its view ray ∩ the plane parallel to the image at the depth of the nearest
+    // point of the chain (the nearest pixel's depth, median-filtered along the cycle).
     for (int c : corners) {
-      const Eigen::Vector2i p(static_cast<int>(std::lround(curve[c].x())),
-                              static_cast<int>(std::lround(curve[c].y())));
-      if (const auto q = point_of(p)) out.boundary.push_back(X * *q);
+      std::size_t near = 0;
+      for (std::size_t k = 1; k < chain2.size(); ++k)
+        if ((chain2[k] - curve[c]).squaredNorm() < (chain2[near] - curve[c]).squaredNorm())
+          near = k;
+      out.boundary.push_back(X * camera.unproject(curve[c].x(), curve[c].y(), chain_z[near]));
     }
     out.abcm_points = resample_closed_polyline(std::span<const Eigen::Vector3d>(chain),
                                                o.abcm_spacing_m, 4, "detect_held");

@@ -169,10 +169,15 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // look may show the rim. Seeds 1–150: 116/150 against 109 without the test. With one look a
   // rejection leaves nothing: seeds 1–50, stocking 27 vs 28, T-shirt-like 6 vs 7 (true rims hanging
   // nearly edge-on, rejected), leg warmer 1 and glove 0 either way — not for them.
+  // And the 3-D output's depths along the cycle within 2 … 4 px (detect::cycle_depths): the
+  // cycle's thick-edge skeleton runs beside the rim's lip for stretches, where p* within 2 px is
+  // the far surface and the 1 cm points miss the rim. Seeds 1–50 / 51–100 / 101–150: 43 / 37 /
+  // 39 = 119/150 against 40 / 38 / 38 = 116 (the plain nearest pixel within 4 px: 43 / 35 / 38).
   if (kind == sim::GarmentKind::KnitCap) {
     s.held.length_tolerance = 0.25;
     s.detect_retries = 4;
     s.held.min_facing = 0.2;
+    s.held.depth_radius = 4;
   }
   return s;
 }

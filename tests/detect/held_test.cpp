@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
+#include <random>
 
 #include "hemline/core/error.hpp"
 #include "hemline/io/pcd.hpp"
@@ -403,6 +405,94 @@ TEST(DetectHeld, ExtraEdgeSettingsKeepANarrowOpeningThickEdgesClose) {
   EXPECT_EQ(w.edge_setting, 0);  // ties: the first
   both.extra_edges[0].threshold = 1.5;
   EXPECT_INVALID(detect_held(d, cam(), both), "extra edge setting 0");
+}
+
+TEST(CycleDepths, TheViterbiChoiceIsTheBruteForceOptimum) {
+  // Random depth images (some pixels without depth) and short closed chains: the chosen depths
+  // are one of each pixel's nearest depths within r0 … r1, and their cost (the depth changes
+  // along the cycle, closing pair included, + 1 mm per pixel and radius step) is the least of
+  // all K^n choices.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> zr(0.5F, 1.5F);
+  std::uniform_int_distribution<int> pos(3, 16);
+  for (int trial = 0; trial < 40; ++trial) {
+    DepthImage d(20, 20);
+    for (auto& z : d.pixels())
+      z = rng() % 5 == 0 ? std::numeric_limits<float>::quiet_NaN() : zr(rng);
+    const int n = 3 + trial % 5, r0 = trial % 2, r1 = r0 + 1 + trial % 3;
+    std::vector<Eigen::Vector2i> chain;
+    for (int k = 0; k < n; ++k) chain.emplace_back(pos(rng), pos(rng));
+    const std::vector<float> got = cycle_depths(d, chain, r0, r1);
+    ASSERT_EQ(got.size(), chain.size());
+    const int K = r1 - r0 + 1;
+    auto nearest_z = [&](const Eigen::Vector2i& p, int r) {
+      float best = std::numeric_limits<float>::infinity();
+      for (int v = p.y() - r; v <= p.y() + r; ++v)
+        for (int u = p.x() - r; u <= p.x() + r; ++u)
+          if (d.contains(u, v) && d(u, v) < best) best = d(u, v);
+      return best;
+    };
+    // The pixels with a depth within r1 (a pixel without any keeps NaN).
+    std::vector<int> at;
+    for (int k = 0; k < n; ++k) {
+      if (std::isfinite(nearest_z(chain[k], r1)))
+        at.push_back(k);
+      else
+        EXPECT_TRUE(std::isnan(got[k]));
+    }
+    const int m = static_cast<int>(at.size());
+    if (m == 0) continue;
+    auto cost = [&](const std::vector<int>& st) {
+      double c = 0;
+      for (int i = 0; i < m; ++i) {
+        const double z = nearest_z(chain[at[i]], r0 + st[i]);
+        if (!std::isfinite(z)) return std::numeric_limits<double>::infinity();
+        c += 0.001 * st[i] + std::abs(z - nearest_z(chain[at[(i + 1) % m]], r0 + st[(i + 1) % m]));
+      }
+      return c;
+    };
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<int> st(m, 0);
+    for (int code = 0; code < static_cast<int>(std::pow(K, m)); ++code) {
+      for (int i = 0, c = code; i < m; ++i, c /= K) st[i] = c % K;
+      best = std::min(best, cost(st));
+    }
+    // The chosen depths as states (the smallest radius giving each depth).
+    std::vector<int> chosen(m, -1);
+    for (int i = 0; i < m; ++i)
+      for (int j = K - 1; j >= 0; --j)
+        if (nearest_z(chain[at[i]], r0 + j) == got[at[i]]) chosen[i] = j;
+    for (int i = 0; i < m; ++i) ASSERT_GE(chosen[i], 0) << "not a nearest depth, trial " << trial;
+    EXPECT_NEAR(cost(chosen), best, 1e-9) << "trial " << trial;
+  }
+  // One radius: the thesis's p*, the nearest depth within it.
+  DepthImage d(10, 10, 1.0F);
+  d(5, 5) = 0.5F;
+  const std::vector<Eigen::Vector2i> chain{{3, 3}, {4, 3}, {5, 3}};
+  EXPECT_EQ(cycle_depths(d, chain, 1, 1), (std::vector<float>{1.0F, 1.0F, 1.0F}));
+  EXPECT_EQ(cycle_depths(d, chain, 2, 2), (std::vector<float>{0.5F, 0.5F, 0.5F}));
+  EXPECT_INVALID(cycle_depths(d, chain, 2, 1), "cycle_depths");
+  EXPECT_INVALID(cycle_depths(d, chain, -1, 1), "cycle_depths");
+}
+
+TEST(CycleDepths, KeepsTheLipNotAFoldInFront) {
+  // A chain along v = 10 over a far surface (1.0 m) beside a lip (0.8 m), 2 px away at its ends
+  // (u < 20, u ≥ 40) and 3 px away between them; a fold in front (0.5 m), 5 px away, under
+  // u = 25 … 28.
+  DepthImage d(60, 30, 1.0F);
+  for (int u = 0; u < 60; ++u) d(u, u >= 20 && u < 40 ? 7 : 8) = 0.8F;
+  for (int u = 25; u <= 28; ++u) d(u, 15) = 0.5F;
+  std::vector<Eigen::Vector2i> chain;
+  for (int u = 10; u < 50; ++u) chain.emplace_back(u, 10);
+  // p* within 2 px (a square): the far surface for u = 22 … 37.
+  const std::vector<float> two = cycle_depths(d, chain, 2, 2);
+  for (std::size_t k = 0; k < chain.size(); ++k)
+    EXPECT_EQ(two[k], chain[k].x() >= 22 && chain[k].x() < 38 ? 1.0F : 0.8F) << chain[k].x();
+  // Radii 2 … 6 along the cycle: the lip all along, not the fold.
+  for (float z : cycle_depths(d, chain, 2, 6)) EXPECT_EQ(z, 0.8F);
+  // Nearest within 5 px, pixel by pixel, takes the fold where it reaches (u = 20 … 33).
+  const std::vector<float> five = cycle_depths(d, chain, 5, 5);
+  EXPECT_EQ(std::count(five.begin(), five.end(), 0.5F), 14);
 }
 
 TEST(DetectHeld, DepthRadiusPutsTheOutputOnTheNearLip) {

@@ -97,6 +97,29 @@ TEST(HeldTrial, ALookWhoseFramesDisagreeIsNotTheAnswer) {
   EXPECT_EQ(b.frames[4].look, 1);
 }
 
+TEST(HeldTrial, TheRimsPointsOnItsNearLip) {
+  // Seed 44's first look finds a cycle on the rim (its candidate points within 1 cm of it), but
+  // stretches of the cycle run beside the rim's lip, where the depth within 2 px is the far
+  // surface: with the thesis's p* its 1 cm points miss the rim by > 3 cm (a false positive);
+  // with the depths chosen along the cycle within 2 … 4 px (the trial's) by < 1 cm.
+  HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
+  EXPECT_EQ(s.held.depth_radius, 4);
+  s.detect_retries = 0;
+  const HeldTrial on = run_held_trial(s, 44);
+  s.held.depth_radius = -1;
+  const HeldTrial off = run_held_trial(s, 44);
+  for (const HeldTrial* t : {&on, &off}) {
+    ASSERT_GE(t->selected_candidate, 0);
+    const auto& c = t->candidates[static_cast<std::size_t>(t->selected_candidate)];
+    EXPECT_LT(c.rim_error_m, 0.01);
+    EXPECT_LT(c.rim_coverage_m, s.rim_tolerance_m);
+  }
+  EXPECT_EQ(off.detection_failure, "false_positive");
+  EXPECT_GT(off.rim_error_m, s.rim_tolerance_m);
+  EXPECT_TRUE(on.detected) << on.detection_failure;
+  EXPECT_LT(on.rim_error_m, 0.01);
+}
+
 TEST(HeldTrial, DeterministicAndScoredAgainstTheTruth) {
   HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
   s.detect_frames = 1;

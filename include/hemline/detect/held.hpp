@@ -35,8 +35,11 @@ struct HeldOptions {
   double expected_length_m = 0.0;  ///< opening circumference; 0 = no length criterion
   double length_tolerance = 0.5;   ///< accepted: |length / expected − 1| ≤ this
   int search_radius = 2;           ///< p*: nearest pixel within this of an edge pixel
-  /// The 3-D points of a cycle (its length, facing, corners, ABCM points) take the depth of the
-  /// nearest pixel within this many pixels; −1 = search_radius (the thesis: one p* for both).
+  /// The selected cycle's 3-D output (corners, ABCM points) takes its pixels' depths from
+  /// `cycle_depths(depth, cycle, min(search_radius, r), r)` for r = depth_radius: beyond the
+  /// search radius, the nearest depth within search_radius … depth_radius px, chosen along the
+  /// cycle (the near lip where the cycle runs a few pixels off it). −1 = search_radius (the
+  /// thesis's p*). The candidates' lengths and facings keep the search radius.
   int depth_radius = -1;
   int side_offset = 4;            ///< the left/right pixels of the convexity test
   double min_convex_ratio = 0.5;  ///< the selected cycle must reach this
@@ -120,6 +123,18 @@ LoopShape loop_shape(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vect
 /// of the chain (no depth there counts as farther). `closed`: the chain wraps around.
 double convexity_ratio(const std::vector<Eigen::Vector2i>& chain, const DepthImage& depth,
                        int radius, int offset, bool closed);
+
+/// The depth of each pixel of a closed pixel chain (e.g. a cycle): the nearest depth within r0
+/// px (the thesis's p*); with r1 > r0, the nearest within one of the radii r0 … r1, chosen
+/// jointly along the chain (a Viterbi search on the cycle) for the least total depth change
+/// between consecutive pixels (the closing pair included) plus 1 mm per pixel and radius step
+/// beyond r0. A rim is the near lip of a depth jump: where the chain runs a few pixels off it on
+/// the far side, a larger radius reaches the lip and keeps the chain on it, while a nearer
+/// surface that only a larger radius reaches for a few pixels (a fold in front) would cost two
+/// jumps and is not taken. NaN: no depth within r1 (within r0 when r1 = r0).
+/// @throws InvalidArgument unless 0 ≤ r0 ≤ r1 < r0 + 255.
+std::vector<float> cycle_depths(const DepthImage& depth, const std::vector<Eigen::Vector2i>& chain,
+                                int r0, int r1);
 
 /// `exclude` (optional, the depth's size): pixels whose edges are dropped, e.g. the robot's own
 /// pixels from the self-filter (thesis 4.1.2) — the hand holding the garment is not its opening.

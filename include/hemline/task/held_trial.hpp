@@ -136,7 +136,9 @@ struct HeldTrialSettings {
 /// T-shirt-like garment at a child's size (chest 0.60 m, 10 cm sleeves), held higher. The knit
 /// cap: cycles within ±25 % of the opening's rest length (the detector's default is ±50 %) and up
 /// to 4 more looks from a turned hold while none is found (detect_retries = 4; 0 is the thesis's
-/// one look); the other kinds: ±50 % and one look.
+/// one look), only cycles whose points face the camera (min_facing 0.2), the 3-D output's depths
+/// chosen along the cycle within 2 … 4 px (depth_radius 4); the other kinds: ±50 %, one look, the
+/// thesis's selection and p*.
 HeldTrialSettings held_trial_settings(sim::GarmentKind kind);
 
 /// The scene of trial `seed`: default workcell without objects or candy, the garment dropped at
