@@ -173,6 +173,7 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // cycle's thick-edge skeleton runs beside the rim's lip for stretches, where p* within 2 px is
   // the far surface and the 1 cm points miss the rim. Seeds 1–50 / 51–100 / 101–150: 43 / 37 /
   // 39 = 119/150 against 40 / 38 / 38 = 116 (the plain nearest pixel within 4 px: 43 / 35 / 38).
+  // Not for the others (seeds 1–50: stocking 28, leg warmer 1, T-shirt-like 6 vs 7, glove 0).
   if (kind == sim::GarmentKind::KnitCap) {
     s.held.length_tolerance = 0.25;
     s.detect_retries = 4;
