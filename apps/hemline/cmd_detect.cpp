@@ -7,6 +7,7 @@
 #include <iostream>
 #include <map>
 #include <optional>
+#include <sstream>
 
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
@@ -22,6 +23,10 @@
 
 namespace hemline::cli {
 
+namespace {
+
+// An edge setting from "R/T" or "R/T/J" (normal range px / cosine threshold / jump factor; the
+// rest as `e`).
 vision::DepthEdgeOptions parse_edge_setting(const std::string& spec, vision::DepthEdgeOptions e,
                                             const std::string& who) {
   std::vector<std::string> parts{""};
@@ -51,6 +56,68 @@ vision::DepthEdgeOptions parse_edge_setting(const std::string& spec, vision::Dep
   }
   e.validate(to_message(who, ": edge setting '", spec, "'"));
   return e;
+}
+
+}  // namespace
+
+void HeldDetectorFlags::add(CLI::App* cmd, const detect::HeldOptions* shown) {
+  // " (default V)" from `shown`, else " (default: the trial's)".
+  auto d = [&](auto value) {
+    std::ostringstream os;
+    os << value;
+    return shown ? " (default " + os.str() + ")" : std::string(" (default: the trial's)");
+  };
+  const detect::HeldOptions none;
+  const detect::HeldOptions& v = shown ? *shown : none;
+  cmd->add_option("--normal-range", normal_range,
+                  "Edge normals from points this many px away" + d(v.edges.normal_range));
+  cmd->add_option("--angle-range", angle_range,
+                  "Edge normals compared this many px away" + d(v.edges.angle_range));
+  cmd->add_option("--threshold", threshold,
+                  "Edge where the mean normal cosine is below" + d(v.edges.threshold));
+  cmd->add_option("--jump-factor", jump_factor,
+                  "Depth jumps > this times the depth split surfaces in the edge detector (0 = "
+                  "the plain detector)" +
+                      d(v.edges.jump_factor));
+  cmd->add_option("--close-gaps", close_gaps,
+                  "Grow edges by this many px before thinning (bridges gaps)" + d(v.close_gaps_px));
+  cmd->add_option("--length-tolerance", length_tolerance,
+                  "Cycles within this relative tolerance of the expected length are candidates" +
+                      d(v.length_tolerance));
+  cmd->add_option("--length-weight", length_weight,
+                  "Rank convex-enough cycles by ratio - this * |length / expected - 1| (0 = the "
+                  "best ratio, the thesis)" +
+                      d(v.length_weight));
+  cmd->add_option("--min-facing", min_facing,
+                  "Select only cycles whose 3-D points face the camera at least this much (|cos| "
+                  "of their plane's normal to the view ray; 0 = no test, the thesis)" +
+                      d(v.min_facing));
+  cmd->add_option("--depth-radius", depth_radius,
+                  "The selected cycle's 3-D output takes its pixels' depths chosen along it "
+                  "within the search radius (2 px) ... this many px (-1 = the search radius, the "
+                  "thesis's p*)" +
+                      d(v.depth_radius));
+  cmd->add_option("--extra-edges", extra_edges,
+                  "More edge settings R/T[/J] (normal range px / cosine threshold / jump factor) "
+                  "whose cycles are candidates too, e.g. 2/0.89; 'none' = none" +
+                      d("none"));
+}
+
+void HeldDetectorFlags::apply(detect::HeldOptions& o) const {
+  if (normal_range) o.edges.normal_range = *normal_range;
+  if (angle_range) o.edges.angle_range = *angle_range;
+  if (threshold) o.edges.threshold = *threshold;
+  if (jump_factor) o.edges.jump_factor = *jump_factor;
+  if (close_gaps) o.close_gaps_px = *close_gaps;
+  if (length_tolerance) o.length_tolerance = *length_tolerance;
+  if (length_weight) o.length_weight = *length_weight;
+  if (min_facing) o.min_facing = *min_facing;
+  if (depth_radius) o.depth_radius = *depth_radius;
+  if (extra_edges) {
+    o.extra_edges.clear();
+    for (const std::string& e : *extra_edges)
+      if (e != "none") o.extra_edges.push_back(parse_edge_setting(e, o.edges, "--extra-edges"));
+  }
 }
 
 namespace fs = std::filesystem;
@@ -199,14 +266,10 @@ void add_detect(CLI::App& app) {
     struct Opts {
       std::string input, out = "out/detect-held";
       int frame = 0, frames = 1;
-      double length = 0, length_weight = 0, length_tolerance = 0.5, min_facing = 0;
+      double length = 0;
       std::vector<int> roi;
       int average = 1;
-      int normal_range = 2;
-      double threshold = 0.89;
-      double jump_factor = 0;
-      std::vector<std::string> extra_edges;
-      int depth_radius = -1;
+      HeldDetectorFlags detector;
       double agreement = 0.02;
       int consensus = 3;
       std::string hand;
@@ -227,29 +290,12 @@ void add_detect(CLI::App& app) {
                     "Frames (the answer included) that must agree for the consensus to outvote "
                     "the latest frame (default 3)");
     cmd->add_option("--length", o->length, "Expected opening circumference (m; 0 = any)");
-    cmd->add_option(
-        "--length-tolerance", o->length_tolerance,
-        "Cycles within this relative tolerance of --length are candidates (default 0.5)");
-    cmd->add_option("--length-weight", o->length_weight,
-                    "Rank convex-enough cycles by ratio - this * |length / expected - 1| (default "
-                    "0 = the best ratio, the thesis)");
-    cmd->add_option("--min-facing", o->min_facing,
-                    "Select only cycles whose 3-D points face the camera at least this much (|cos| "
-                    "of their plane's normal to the view ray; default 0 = no test, the thesis)");
     cmd->add_option("--roi", o->roi, "Region of interest u0 v0 u1 v1 (pixels)")->expected(4);
     cmd->add_option("--average", o->average,
                     "Each detection on the motion-aware mean depth of this many frames ending at "
                     "it");
-    cmd->add_option("--normal-range", o->normal_range, "Normal from points this many px away");
-    cmd->add_option("--threshold", o->threshold, "Edge where the mean normal cosine is below");
-    cmd->add_option("--jump-factor", o->jump_factor,
-                    "Depth jumps > this times the depth split surfaces (0 = the plain detector)");
-    cmd->add_option("--depth-radius", o->depth_radius,
-                    "The 3-D output takes each cycle pixel's nearest depth within this many px "
-                    "(-1 = the convexity test's search radius, the thesis)");
-    cmd->add_option("--extra-edges", o->extra_edges,
-                    "More edge settings R/T[/J] (normal range px / cosine threshold / jump "
-                    "factor) whose cycles are candidates too, e.g. 2/0.89");
+    static const detect::HeldOptions defaults;
+    o->detector.add(cmd, &defaults);
     cmd->add_option("--hand", o->hand,
                     "Plan the boundary grasp (4.3.3) for this hand (left or right) over the frames "
                     "that agree with the answer; default: no grasp")
@@ -275,15 +321,7 @@ void add_detect(CLI::App& app) {
               " must be > 0");
       detect::HeldOptions opts;
       opts.expected_length_m = o->length;
-      opts.length_tolerance = o->length_tolerance;
-      opts.length_weight = o->length_weight;
-      opts.min_facing = o->min_facing;
-      opts.depth_radius = o->depth_radius;
-      opts.edges.normal_range = o->normal_range;
-      opts.edges.threshold = o->threshold;
-      opts.edges.jump_factor = o->jump_factor;
-      for (const std::string& e : o->extra_edges)
-        opts.extra_edges.push_back(parse_edge_setting(e, opts.edges, "--extra-edges"));
+      o->detector.apply(opts);
       if (!o->roi.empty()) opts.roi = detect::PixelBox{o->roi[0], o->roi[1], o->roi[2], o->roi[3]};
       opts.validate("hemline detect held");
       // Each frame's detection (on the mean of the --average frames ending at it).

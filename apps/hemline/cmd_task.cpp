@@ -55,8 +55,8 @@ void add_task(CLI::App& app) {
     double drop = 0.3;
     double turn = 30;
     double cam_elevation = 45, cam_distance = 1.1, cam_azimuth = 0;
-    int normal_range = 3, angle_range = 3, average = 4;
-    double threshold = 0.8;
+    int average = 4;
+    HeldDetectorFlags detector;
     std::vector<double> hold;
     double reach = 0.03;
     std::optional<double> finger_span;
@@ -67,14 +67,7 @@ void add_task(CLI::App& app) {
     std::optional<int> consensus_frames;
     std::optional<double> look_agreement;
     std::optional<std::string> cloth_contact;
-    std::optional<double> length_tolerance;
-    std::optional<int> close_gaps;
-    std::optional<double> jump_factor;
     std::string layer;
-    std::optional<double> length_weight;
-    std::optional<double> min_facing;
-    std::optional<int> depth_radius;
-    std::optional<std::vector<std::string>> extra_edges;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--garment", o->garments,
@@ -89,37 +82,12 @@ void add_task(CLI::App& app) {
   cmd->add_option("--spacing", o->spacing, "Particle spacing (m)");
   cmd->add_option("--drop", o->drop, "Drop height (m)");
   cmd->add_option("--turn", o->turn, "Opening turned this far from the camera to the free hand");
-  cmd->add_option("--normal-range", o->normal_range, "Edge normals from points this many px away");
-  cmd->add_option("--angle-range", o->angle_range, "Edge normals compared this many px away");
-  cmd->add_option("--threshold", o->threshold, "Edge where the mean normal cosine is below");
-  cmd->add_option("--jump-factor", o->jump_factor,
-                  "Depth jumps > this times the depth split surfaces in the edge detector (0 = "
-                  "the plain detector; default: the trial's setting)");
+  o->detector.add(cmd, nullptr);
   cmd->add_option("--grasp-layer", o->layer,
                   "What a closing hand takes: 'touched' (the layer its pinch touches) or 'all' "
                   "(every particle within --reach); default: the trial's setting")
       ->check(CLI::IsMember({"touched", "all"}));
-  cmd->add_option("--length-weight", o->length_weight,
-                  "Rank convex-enough cycles by ratio - this * |length / expected - 1| (0 = the "
-                  "best ratio, the thesis; default: the trial's 0)");
-  cmd->add_option("--min-facing", o->min_facing,
-                  "Select only cycles whose 3-D points face the camera at least this much (|cos| "
-                  "of their plane's normal to the view ray; 0 = no test, the thesis; default: "
-                  "the trial's)");
-  cmd->add_option("--extra-edges", o->extra_edges,
-                  "More edge settings R/T[/J] (normal range px / cosine threshold / jump factor) "
-                  "whose cycles are candidates too, e.g. 2/0.89; 'none' = none (default: the "
-                  "trial's)");
-  cmd->add_option("--depth-radius", o->depth_radius,
-                  "A cycle's 3-D points take the depth of the nearest pixel within this many px "
-                  "(-1 = the convexity test's search radius, the thesis; default: the trial's)");
   cmd->add_option("--average", o->average, "Depth frames averaged for each detection");
-  cmd->add_option("--length-tolerance", o->length_tolerance,
-                  "Cycles within this relative tolerance of the opening's length are candidates "
-                  "(default: the trial's: 0.25 for the knit cap, else 0.5)");
-  cmd->add_option(
-      "--close-gaps", o->close_gaps,
-      "Grow edges by this many px before thinning (bridges gaps; default: per garment)");
   cmd->add_option("--reach", o->reach, "Simulated hands catch cloth within this of the pinch (m)");
   cmd->add_option("--finger-span", o->finger_span,
                   "... of the segment from the fingertips this far back towards the palm (m; "
@@ -166,9 +134,6 @@ void add_task(CLI::App& app) {
       st.drop_height = o->drop;
       st.face_turn_deg = o->turn;
       st.camera_azimuth_deg = o->cam_azimuth;
-      st.held.edges.normal_range = o->normal_range;
-      st.held.edges.angle_range = o->angle_range;
-      st.held.edges.threshold = o->threshold;
       st.average_frames = o->average;
       st.grasp_reach_m = o->reach;
       if (o->finger_span) st.finger_span_m = *o->finger_span;
@@ -179,19 +144,8 @@ void add_task(CLI::App& app) {
       if (o->consensus_frames) st.consensus_frames = *o->consensus_frames;
       if (o->look_agreement) st.look_agreement_m = *o->look_agreement;
       if (o->cloth_contact) st.cloth_contact = *o->cloth_contact;
-      if (o->length_tolerance) st.held.length_tolerance = *o->length_tolerance;
-      if (o->close_gaps) st.held.close_gaps_px = *o->close_gaps;
-      if (o->jump_factor) st.held.edges.jump_factor = *o->jump_factor;
       if (!o->layer.empty()) st.grasp_touched_layer = o->layer == "touched";
-      if (o->length_weight) st.held.length_weight = *o->length_weight;
-      if (o->min_facing) st.held.min_facing = *o->min_facing;
-      if (o->depth_radius) st.held.depth_radius = *o->depth_radius;
-      if (o->extra_edges) {
-        st.held.extra_edges.clear();
-        for (const std::string& e : *o->extra_edges)
-          if (e != "none")
-            st.held.extra_edges.push_back(parse_edge_setting(e, st.held.edges, "--extra-edges"));
-      }
+      o->detector.apply(st.held);
       if (!o->hold.empty()) st.hold_position = {o->hold[0], o->hold[1], o->hold[2]};
       st.camera_elevation_deg = o->cam_elevation;
       st.camera_distance_m = o->cam_distance;

@@ -4,9 +4,11 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
-#include "hemline/vision/depth_edges.hpp"
+#include "hemline/detect/held.hpp"
 
 namespace hemline::cli {
 
@@ -27,11 +29,21 @@ nlohmann::json summarize_path(const std::filesystem::path& path);
 /// Human-readable text of a summary.
 std::string summary_text(const nlohmann::json& s);
 
-/// An edge setting from "R/T" or "R/T/J" (normal range in px, cosine threshold, jump factor;
-/// the rest as `base`), e.g. for --extra-edges. @throws InvalidArgument naming `who` and the
-/// text for anything else or an invalid setting.
-vision::DepthEdgeOptions parse_edge_setting(const std::string& spec, vision::DepthEdgeOptions base,
-                                            const std::string& who);
+/// The held-up detector's options that `detect held` and `task held` share (edges, length test,
+/// ranking, facing, 3-D output, extra edge settings). Each one left out keeps the caller's
+/// setting: the detector's defaults there, the garment's trial settings here.
+struct HeldDetectorFlags {
+  std::optional<int> normal_range, angle_range, close_gaps, depth_radius;
+  std::optional<double> threshold, jump_factor, length_tolerance, length_weight, min_facing;
+  /// "R/T" or "R/T/J" each (normal range px / cosine threshold / jump factor), "none" = none
+  std::optional<std::vector<std::string>> extra_edges;
+  /// Registers --normal-range … --extra-edges on `cmd`, the help showing `shown`'s values as the
+  /// defaults (nullptr: "the trial's").
+  void add(CLI::App* cmd, const detect::HeldOptions* shown);
+  /// Sets the given ones on `o` (extra edge settings on top of the resulting edges).
+  /// @throws InvalidArgument for a malformed --extra-edges setting.
+  void apply(detect::HeldOptions& o) const;
+};
 
 /// The shared data directory: $HEMLINE_SHARED_DATA, else the build's default (../shared/data
 /// beside the source tree). Empty if neither exists.
