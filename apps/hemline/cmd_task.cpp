@@ -63,6 +63,7 @@ void add_task(CLI::App& app) {
     bool no_reach_check = false;
     bool straight_approach = false;
     std::optional<int> retries;
+    std::optional<double> retry_turn;
     std::optional<int> look_min_frames;
     std::optional<int> consensus_frames;
     std::optional<double> look_agreement;
@@ -96,6 +97,9 @@ void add_task(CLI::App& app) {
                   "Looks again from a hold turned by ±45°, ±90°, … while no frame found an "
                   "opening, up to this many times (0 = one look, the thesis's protocol; default: "
                   "the trial's: 4 for the knit cap, else 0)");
+  cmd->add_option("--retry-turn", o->retry_turn,
+                  "... the hold turned by this many degrees about the vertical at each look (its "
+                  "multiples in turn; default: the trial's 45)");
   cmd->add_option("--consensus-frames", o->consensus_frames,
                   "A look's answer is the frame most of its frames agree with when this many do "
                   "(itself included), else its latest frame with an opening (default: the "
@@ -140,6 +144,7 @@ void add_task(CLI::App& app) {
       if (o->no_reach_check) st.boundary_reach_check = false;
       if (o->straight_approach) st.free_approach = false;
       if (o->retries) st.detect_retries = *o->retries;
+      if (o->retry_turn) st.retry_turn_deg = *o->retry_turn;
       if (o->look_min_frames) st.look_min_frames = *o->look_min_frames;
       if (o->consensus_frames) st.consensus_frames = *o->consensus_frames;
       if (o->look_agreement) st.look_agreement_m = *o->look_agreement;
