@@ -227,8 +227,11 @@ def test_detect_held_writes_steps_and_says_what_it_found(tmp_path, spread_sequen
                        ("2/1.5", "edge setting '2/1.5'")):
         bad = run("detect", "held", seq, "--frame", "1", "--extra-edges", spec, check=False)
         assert bad.returncode != 0 and says in bad.stderr, (spec, bad.stderr)
-    bad = run("task", "held", "--trials", "1", "--depth-radius", "-3", check=False)
-    assert bad.returncode != 0 and "depth radius -3" in bad.stderr
+    for flag, value, says in (("--depth-radius", "-3", "depth radius -3"),
+                              ("--retry-turn", "100", "retry turn 100"),
+                              ("--min-facing", "-0.5", "min facing -0.5")):
+        bad = run("task", "held", "--trials", "1", flag, value, check=False)
+        assert bad.returncode != 0 and says in bad.stderr, (flag, bad.stderr)
 
 
 def test_task_held_writes_trials_table_figures_and_resumes(tmp_path):
