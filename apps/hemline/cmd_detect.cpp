@@ -67,8 +67,7 @@ void HeldDetectorFlags::add(CLI::App* cmd, const detect::HeldOptions* shown) {
     os << value;
     return shown ? " (default " + os.str() + ")" : std::string(" (default: the trial's)");
   };
-  const detect::HeldOptions none;
-  const detect::HeldOptions& v = shown ? *shown : none;
+  const detect::HeldOptions v = shown ? *shown : detect::HeldOptions{};  // values for the help
   cmd->add_option("--normal-range", normal_range,
                   "Edge normals from points this many px away" + d(v.edges.normal_range));
   cmd->add_option("--angle-range", angle_range,
@@ -294,7 +293,7 @@ void add_detect(CLI::App& app) {
     cmd->add_option("--average", o->average,
                     "Each detection on the motion-aware mean depth of this many frames ending at "
                     "it");
-    static const detect::HeldOptions defaults;
+    const detect::HeldOptions defaults;
     o->detector.add(cmd, &defaults);
     cmd->add_option("--hand", o->hand,
                     "Plan the boundary grasp (4.3.3) for this hand (left or right) over the frames "

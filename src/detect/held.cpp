@@ -109,11 +109,8 @@ std::vector<float> cycle_depths(const DepthImage& d, const std::vector<Eigen::Ve
       const Eigen::Vector2i s = nearest(d, px[k], r0 + j);
       if (s.x() >= 0) z[k * K + static_cast<std::size_t>(j)] = d(s.x(), s.y());
     }
+  if (K == 1) return z;  // one radius: p* (z[k] is pixel k's)
   std::vector<float> out(n, nan);
-  if (K == 1) {
-    for (std::size_t k = 0; k < n; ++k) out[k] = z[k];
-    return out;
-  }
   std::vector<std::size_t> at;  // pixels with a depth within r1
   for (std::size_t k = 0; k < n; ++k)
     if (std::isfinite(z[k * K + static_cast<std::size_t>(K - 1)])) at.push_back(k);
