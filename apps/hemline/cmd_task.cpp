@@ -36,6 +36,31 @@ std::string pct(int a, int b) {
   return o.str();
 }
 
+// The first key path at which two JSON values differ ("" if equal).
+std::string first_difference(const json& a, const json& b, const std::string& at = "") {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [k, v] : a.items()) {
+      const std::string p = at.empty() ? k : at + "." + k;
+      if (!b.contains(k)) return p;
+      if (std::string d = first_difference(v, b[k], p); !d.empty()) return d;
+    }
+    for (const auto& [k, v] : b.items())
+      if (!a.contains(k)) return at.empty() ? k : at + "." + k;
+    return "";
+  }
+  return a == b ? "" : (at.empty() ? "(the whole value)" : at);
+}
+
+json read_json_file(const fs::path& file) {
+  std::ifstream in(file);
+  require(in.good(), file.string(), ": cannot be read");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InvalidArgument(file.string() + ": not JSON (" + e.what() + ")");
+  }
+}
+
 }  // namespace
 
 void add_task(CLI::App& app) {
@@ -64,6 +89,7 @@ void add_task(CLI::App& app) {
     bool straight_approach = false;
     std::optional<int> retries;
     std::optional<double> retry_turn;
+    std::optional<double> retry_shake;
     std::optional<int> look_min_frames;
     std::optional<int> consensus_frames;
     std::optional<double> look_agreement;
@@ -100,6 +126,9 @@ void add_task(CLI::App& app) {
   cmd->add_option("--retry-turn", o->retry_turn,
                   "... the hold turned by this many degrees about the vertical at each look (its "
                   "multiples in turn; default: the trial's 45)");
+  cmd->add_option("--retry-shake", o->retry_shake,
+                  "... after a lift of the garment by this many metres and back, fast (0.25 s "
+                  "each way; default: the trial's: 0.1 for the knit cap, else 0 = no shake)");
   cmd->add_option("--consensus-frames", o->consensus_frames,
                   "A look's answer is the frame most of its frames agree with when this many do "
                   "(itself included), else its latest frame with an opening (default: the "
@@ -145,6 +174,7 @@ void add_task(CLI::App& app) {
       if (o->straight_approach) st.free_approach = false;
       if (o->retries) st.detect_retries = *o->retries;
       if (o->retry_turn) st.retry_turn_deg = *o->retry_turn;
+      if (o->retry_shake) st.retry_shake_m = *o->retry_shake;
       if (o->look_min_frames) st.look_min_frames = *o->look_min_frames;
       if (o->consensus_frames) st.consensus_frames = *o->consensus_frames;
       if (o->look_agreement) st.look_agreement_m = *o->look_agreement;
@@ -157,6 +187,39 @@ void add_task(CLI::App& app) {
       st.validate();
       const fs::path dir = fs::path(o->out) / gname;
       fs::create_directories(dir / "trials");
+      // The settings go next to the trials; --resume keeps only trials made with the same
+      // settings and seeds (else an error naming the first difference).
+      const json settings = json::parse(task::to_json(st));
+      const fs::path settings_file = dir / "settings.json";
+      std::vector<std::optional<json>> kept(static_cast<std::size_t>(o->trials));
+      if (o->resume) {
+        for (int k = 0; k < o->trials; ++k) {
+          const fs::path file = dir / "trials" / (std::to_string(k) + ".json");
+          if (!fs::exists(file)) continue;
+          json r = read_json_file(file);
+          const std::uint64_t want = o->seed + static_cast<std::uint64_t>(k);
+          require(r.is_object() && r.contains("seed") && r["seed"].is_number_unsigned() &&
+                      r["seed"].get<std::uint64_t>() == want,
+                  file.string(), ": not trial ", k, " of seed ", o->seed, " (its seed is ",
+                  r.is_object() && r.contains("seed") ? r["seed"].dump() : std::string("missing"),
+                  ", want ", want, "); resume with its --seed or leave out --resume");
+          kept[static_cast<std::size_t>(k)] = std::move(r);
+        }
+        const bool any =
+            std::any_of(kept.begin(), kept.end(), [](const auto& r) { return r.has_value(); });
+        if (any) {
+          require(fs::exists(settings_file), settings_file.string(),
+                  ": missing, so the kept trials' settings are unknown (a run of an older "
+                  "hemline?); leave out --resume to run them again");
+          const std::string d = first_difference(read_json_file(settings_file), settings);
+          require(d.empty(), settings_file.string(), ": the kept trials were run with another '", d,
+                  "' than this run's; give the same options or leave out --resume");
+        }
+      }
+      if (!o->resume)  // a new run: no trial of an earlier one is left to be taken for its
+        for (const auto& e : fs::directory_iterator(dir / "trials"))
+          if (e.path().extension() == ".json") fs::remove(e.path());
+      std::ofstream(settings_file) << settings.dump(1) << "\n";
       std::vector<json> res(static_cast<std::size_t>(o->trials));
       std::mutex mu;
       std::atomic<int> next{0}, done{0};
@@ -166,9 +229,8 @@ void add_task(CLI::App& app) {
           const fs::path file = dir / "trials" / (std::to_string(k) + ".json");
           json r;
           bool resumed = false;
-          if (o->resume && fs::exists(file)) {
-            std::ifstream in(file);
-            r = json::parse(in);
+          if (kept[static_cast<std::size_t>(k)]) {
+            r = std::move(*kept[static_cast<std::size_t>(k)]);
             resumed = true;
           } else {
             const task::HeldTrial t =

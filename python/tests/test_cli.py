@@ -229,6 +229,7 @@ def test_detect_held_writes_steps_and_says_what_it_found(tmp_path, spread_sequen
         assert bad.returncode != 0 and says in bad.stderr, (spec, bad.stderr)
     for flag, value, says in (("--depth-radius", "-3", "depth radius -3"),
                               ("--retry-turn", "100", "retry turn 100"),
+                              ("--retry-shake", "-0.1", "retry shake -0.1"),
                               ("--min-facing", "-0.5", "min facing -0.5")):
         bad = run("task", "held", "--trials", "1", flag, value, check=False)
         assert bad.returncode != 0 and says in bad.stderr, (flag, bad.stderr)
@@ -247,5 +248,17 @@ def test_task_held_writes_trials_table_figures_and_resumes(tmp_path):
     assert (out / "knit_cap" / "figures" / "0_initial.png").stat().st_size > 0
     again = run("task", "held", "--seed", "3", "--trials", "2", "--resume", "--out", out)
     assert again.stdout.count("(kept)") == 2
+    settings = json.loads((out / "knit_cap" / "settings.json").read_text())
+    assert settings["kind"] == "knit_cap" and settings["retry_shake_m"] == 0.1
+    assert settings["held"]["depth_radius"] == 4 and settings["detect_retries"] == 4
+    # --resume keeps only trials of the same settings and seeds, and names what differs.
+    for extra, says in ((["--seed", "3", "--retry-shake", "0.05"], "another 'retry_shake_m'"),
+                        (["--seed", "3", "--threshold", "0.7"], "another 'held.edges.threshold'"),
+                        (["--seed", "4"], "not trial 0 of seed 4")):
+        bad = run("task", "held", "--trials", "2", "--resume", "--out", out, *extra, check=False)
+        assert bad.returncode != 0 and says in bad.stderr, (extra, bad.stderr)
+    (out / "knit_cap" / "trials" / "1.json").write_text('{"seed": 4,')
+    bad = run("task", "held", "--seed", "3", "--trials", "2", "--resume", "--out", out, check=False)
+    assert bad.returncode != 0 and "1.json: not JSON" in bad.stderr
     bad = run("task", "held", "--garment", "mitten", "--out", out, check=False)
     assert bad.returncode != 0 and "knit_cap" in bad.stderr

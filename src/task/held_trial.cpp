@@ -110,6 +110,10 @@ void HeldTrialSettings::validate() const {
           " must lie in [0, 8]");
   require(std::isfinite(retry_turn_deg) && std::abs(retry_turn_deg) <= 90, who, ": retry turn ",
           retry_turn_deg, " must lie in [-90, 90] degrees");
+  require(std::isfinite(retry_shake_m) && retry_shake_m >= 0 && retry_shake_m <= 0.3, who,
+          ": retry shake ", retry_shake_m, " must lie in [0, 0.3] m");
+  require(std::isfinite(retry_shake_s) && retry_shake_s > 0, who, ": retry shake time ",
+          retry_shake_s, " must be > 0");
   require(std::isfinite(boundary_standoff_m) && boundary_standoff_m >= 0, who,
           ": boundary stand-off must be >= 0");
   require(std::isfinite(depth_window_m) && depth_window_m >= 0, who, ": depth window must be >= 0");
@@ -174,11 +178,15 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // the far surface and the 1 cm points miss the rim. Seeds 1–50 / 51–100 / 101–150: 43 / 37 /
   // 39 = 119/150 against 40 / 38 / 38 = 116 (the plain nearest pixel within 4 px: 43 / 35 / 38).
   // Not for the others (seeds 1–50: stocking 28, leg warmer 1, T-shirt-like 6 vs 7, glove 0).
+  // And before each re-presentation a shake (lifted 10 cm and lowered, 0.25 s each way): the
+  // turn alone leaves the cap hanging in the folds that hid its rim; shaken, it falls anew.
+  // Seeds 1–50 / 51–100 / 101–150: 47 / 43 / 45 = 135/150 against 43 / 37 / 39 = 119.
   if (kind == sim::GarmentKind::KnitCap) {
     s.held.length_tolerance = 0.25;
     s.detect_retries = 4;
     s.held.min_facing = 0.2;
     s.held.depth_radius = 4;
+    s.retry_shake_m = 0.1;
   }
   return s;
 }
@@ -359,6 +367,13 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
           (look % 2 == 1 ? 1.0 : -1.0) * ((look + 1) / 2) * s.retry_turn_deg * kPi / 180;
       Eigen::Isometry3d turned = post;
       turned.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()) * post.linear();
+      if (s.retry_shake_m > 0) {
+        Eigen::Isometry3d up = w.robot().hand_pose(h1);
+        up.translation().z() += s.retry_shake_m;
+        Eigen::Isometry3d down = w.robot().hand_pose(h1);
+        if (r.move(h1, up, s.retry_shake_s, "shake up"))
+          r.move(h1, down, s.retry_shake_s, "shake down");
+      }
       if (!r.move(h1, turned, 1.5, "re-presentation")) {  // a turn it cannot make: the next
         k += frames_per_look - 1;
         continue;
@@ -557,6 +572,114 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   }
   t.boundary_ok = true;
   return finish();
+}
+
+std::string to_json(const HeldTrialSettings& s) {
+  using nlohmann::json;
+  auto vec = [](const auto& v) {
+    json a = json::array();
+    for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
+    return a;
+  };
+  auto edges = [](const vision::DepthEdgeOptions& e) {
+    return json{{"median", e.median},           {"normal_range", e.normal_range},
+                {"angle_range", e.angle_range}, {"threshold", e.threshold},
+                {"jump_factor", e.jump_factor}, {"threads", e.threads}};
+  };
+  const detect::HeldOptions& h = s.held;
+  json extra = json::array();
+  for (const auto& e : h.extra_edges) extra.push_back(edges(e));
+  json held = {{"edges", edges(h.edges)},
+               {"extra_edges", extra},
+               {"roi", h.roi ? json{h.roi->u0, h.roi->v0, h.roi->u1, h.roi->v1} : json()},
+               {"max_depth_m", h.max_depth_m},
+               {"expected_length_m", h.expected_length_m},
+               {"length_tolerance", h.length_tolerance},
+               {"search_radius", h.search_radius},
+               {"depth_radius", h.depth_radius},
+               {"side_offset", h.side_offset},
+               {"min_convex_ratio", h.min_convex_ratio},
+               {"length_weight", h.length_weight},
+               {"min_cycle_px", h.min_cycle_px},
+               {"min_facing", h.min_facing},
+               {"close_gaps_px", h.close_gaps_px},
+               {"fill_holes_px", h.fill_holes_px},
+               {"prefilter_min_edge_px", h.prefilter_min_edge_px},
+               {"prefilter_min_ratio", h.prefilter_min_ratio},
+               {"max_cycles", h.limits.max_cycles},
+               {"max_paths", h.limits.max_paths},
+               {"abcm_spacing_m", h.abcm_spacing_m},
+               {"corners",
+                {{"sigma", h.corners.sigma},
+                 {"threshold_ratio", h.corners.threshold_ratio},
+                 {"max_angle_deg", h.corners.max_angle_deg},
+                 {"min_curvature", h.corners.min_curvature},
+                 {"angle_support", h.corners.angle_support}}}};
+  const detect::InitialGraspOptions& i = s.initial;
+  const detect::BoundaryGraspOptions& b = s.boundary;
+  json dims = json::object();
+  for (const auto& [k, v] : s.dims) dims[k] = v;
+  return json{{"kind", sim::to_string(s.kind)},
+              {"dims", dims},
+              {"spacing", s.spacing},
+              {"opening", s.opening},
+              {"drop_height", s.drop_height},
+              {"position_jitter", s.position_jitter},
+              {"drop_center", vec(s.drop_center)},
+              {"settle_s", s.settle_s},
+              {"table_cut_m", s.table_cut_m},
+              {"grasp_reach_m", s.grasp_reach_m},
+              {"grasp_touched_layer", s.grasp_touched_layer},
+              {"finger_span_m", s.finger_span_m},
+              {"cloth_contact", s.cloth_contact},
+              {"camera_azimuth_deg", s.camera_azimuth_deg},
+              {"camera_elevation_deg", s.camera_elevation_deg},
+              {"camera_distance_m", s.camera_distance_m},
+              {"camera_target", vec(s.camera_target)},
+              {"initial",
+               {{"up", vec(i.up)},
+                {"left", vec(i.left)},
+                {"line_distance_m", i.line_distance_m},
+                {"line_offset", i.line_offset},
+                {"pre_grasp_m", i.pre_grasp_m},
+                {"grasp_depth_m", i.grasp_depth_m},
+                {"opening_end", detect::to_string(i.opening_end)},
+                {"end_fraction", i.end_fraction}}},
+              {"hold_position", vec(s.hold_position)},
+              {"face_turn_deg", s.face_turn_deg},
+              {"hold_settle_s", s.hold_settle_s},
+              {"held", held},
+              {"roi_half_px", s.roi_half_px},
+              {"depth_window_m", s.depth_window_m},
+              {"detect_frames", s.detect_frames},
+              {"average_frames", s.average_frames},
+              {"detect_retries", s.detect_retries},
+              {"retry_turn_deg", s.retry_turn_deg},
+              {"retry_shake_m", s.retry_shake_m},
+              {"retry_shake_s", s.retry_shake_s},
+              {"look_agreement_m", s.look_agreement_m},
+              {"consensus_frames", s.consensus_frames},
+              {"look_min_frames", s.look_min_frames},
+              {"boundary",
+               {{"segment_length_m", b.segment_length_m},
+                {"alpha_curv", b.alpha_curv},
+                {"alpha_dist", b.alpha_dist},
+                {"alpha_orient", b.alpha_orient},
+                {"grasp_distance_m", b.grasp_distance_m},
+                {"max_approach_tilt_deg", b.max_approach_tilt_deg},
+                {"up", vec(b.up)},
+                {"plane_inlier_m", b.plane_inlier_m},
+                {"plane_iterations", b.plane_iterations},
+                {"seed", b.seed}}},
+              {"boundary_standoff_m", s.boundary_standoff_m},
+              {"boundary_reach_check", s.boundary_reach_check},
+              {"free_approach", s.free_approach},
+              {"rim_tolerance_m", s.rim_tolerance_m},
+              {"collapsed_openness", s.collapsed_openness},
+              {"edge_on_facing", s.edge_on_facing},
+              {"rim_reach_m", s.rim_reach_m},
+              {"release_s", s.release_s}}
+      .dump(1);
 }
 
 std::string to_json(const HeldTrial& t) {

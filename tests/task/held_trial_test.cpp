@@ -120,6 +120,26 @@ TEST(HeldTrial, TheRimsPointsOnItsNearLip) {
   EXPECT_LT(on.rim_error_m, 0.01);
 }
 
+TEST(HeldTrial, AShakeBeforeTheNextLookLetsTheCapHangAnew) {
+  // Seed 34: no frame of the first look (the opening turned 30° to the free hand) nor of the
+  // second (the hold turned +45°) finds the opening — the second ends with no cycle: the cap
+  // hangs in folds that hide part of its rim. Lifted 10 cm and lowered, 0.25 s each way, before
+  // the turn, the cap falls into a new hang, and the second look finds the rim (within 1 cm).
+  HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
+  EXPECT_DOUBLE_EQ(s.retry_shake_m, 0.1);
+  s.detect_retries = 1;
+  const HeldTrial shaken = run_held_trial(s, 34);
+  s.retry_shake_m = 0;
+  const HeldTrial turned = run_held_trial(s, 34);
+  EXPECT_EQ(turned.looks, 2);
+  EXPECT_FALSE(turned.detected);
+  EXPECT_EQ(turned.detection_failure, "no_cycle");
+  EXPECT_EQ(shaken.looks, 2);
+  EXPECT_TRUE(shaken.detected) << shaken.detection_failure;
+  EXPECT_LT(shaken.rim_error_m, 0.01);
+  EXPECT_TRUE(shaken.success);
+}
+
 TEST(HeldTrial, DeterministicAndScoredAgainstTheTruth) {
   HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
   s.detect_frames = 1;
@@ -174,6 +194,41 @@ TEST(HeldTrial, SceneCarriesTheGraspAndEdgeSettings) {
   EXPECT_DOUBLE_EQ(held_trial_scene(s).finger_span, 0.0);
 }
 
+TEST(HeldTrial, SettingsJsonHoldsEachSetting) {
+  // The record `hemline task held` keeps next to its trials (and compares on --resume): a change
+  // of any one setting, nested ones included, changes it at the setting's name.
+  const HeldTrialSettings base = held_trial_settings(sim::GarmentKind::KnitCap);
+  const auto j0 = nlohmann::json::parse(to_json(base));
+  EXPECT_EQ(j0["kind"], "knit_cap");
+  EXPECT_DOUBLE_EQ(j0["retry_shake_m"].get<double>(), 0.1);
+  EXPECT_TRUE(j0["held"]["roi"].is_null());
+  const std::vector<std::pair<std::function<void(HeldTrialSettings&)>, std::string>> cases{
+      {[](auto& s) { s.retry_shake_s = 0.5; }, "/retry_shake_s"},
+      {[](auto& s) { s.dims["height"] = 0.2; }, "/dims/height"},
+      {[](auto& s) { s.held.depth_radius = 6; }, "/held/depth_radius"},
+      {[](auto& s) { s.held.edges.threshold = 0.7; }, "/held/edges/threshold"},
+      {[](auto& s) {
+         s.held.roi = detect::PixelBox{1, 2, 3, 4};
+       },
+       "/held/roi"},
+      {[](auto& s) { s.held.corners.sigma = 2; }, "/held/corners/sigma"},
+      {[](auto& s) { s.held.extra_edges.emplace_back(); }, "/held/extra_edges"},
+      {[](auto& s) { s.initial.opening_end = detect::OpeningEnd::Narrower; },
+       "/initial/opening_end"},
+      {[](auto& s) { s.boundary.seed = 7; }, "/boundary/seed"},
+      {[](auto& s) { s.hold_position.z() = 0.4; }, "/hold_position/2"},
+      {[](auto& s) { s.look_min_frames = 2; }, "/look_min_frames"},
+  };
+  for (const auto& [set, at] : cases) {
+    HeldTrialSettings s = base;
+    set(s);
+    const auto j = nlohmann::json::parse(to_json(s));
+    const auto diff = nlohmann::json::diff(j0, j);
+    ASSERT_EQ(diff.size(), 1u) << at << ": " << diff.dump();
+    EXPECT_EQ(diff[0]["path"].get<std::string>().rfind(at, 0), 0u) << diff.dump();
+  }
+}
+
 TEST(HeldTrial, BadSettings) {
   // Each bad setting alone (on the defaults) is rejected, naming it.
   const std::vector<std::pair<std::function<void(HeldTrialSettings&)>, std::string>> cases{
@@ -185,6 +240,9 @@ TEST(HeldTrial, BadSettings) {
       {[](auto& s) { s.finger_span_m = -0.01; }, "finger span"},
       {[](auto& s) { s.detect_retries = 9; }, "detect retries 9"},
       {[](auto& s) { s.retry_turn_deg = 100; }, "retry turn"},
+      {[](auto& s) { s.retry_shake_m = 0.5; }, "retry shake 0.5"},
+      {[](auto& s) { s.retry_shake_m = -0.1; }, "retry shake -0.1"},
+      {[](auto& s) { s.retry_shake_s = 0; }, "retry shake time 0"},
       {[](auto& s) { s.face_turn_deg = 120; }, "face turn"},
       {[](auto& s) { s.opening = "sleeve"; }, "no opening 'sleeve'"},
       {[](auto& s) { s.detect_frames = 0; }, "detection"},

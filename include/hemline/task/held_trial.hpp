@@ -11,11 +11,14 @@
 //                   the post-grasp pose (the opening's side turned to face the camera, turned
 //                   `face_turn_deg` further towards the free hand), post-grasp posture.
 //                   Success: the hand holds the garment and no particle touches the table.
-//   detection       `detect_frames` frames 1/15 s apart, detect_held() on the motion-aware
-//                   mean depth of the last `average_frames` frames in a box around the hand's
-//                   image, the expected length = the target opening's rest length.
-//                   Success: the cycle of the latest frame with a detection (else the last
-//                   frame: its failure) is the rim: the mean distance of its 1 cm
+//   detection       looks of `detect_frames` frames 1/15 s apart, detect_held() on the
+//                   motion-aware mean depth of the last `average_frames` frames in a box around
+//                   the hand's image, the expected length = the target opening's rest length;
+//                   a look's answer is the frame `consensus_frames` agree with, else its latest
+//                   frame with a detection. While a look found none and `detect_retries` last,
+//                   the holding hand shakes the garment (`retry_shake_m`), turns it about the
+//                   vertical (`retry_turn_deg`) and the robot looks again.
+//                   Success: the answer's cycle is the rim: the mean distance of its 1 cm
 //                   points to the true rim loop and that of the rim's particles to the cycle
 //                   (coverage: not just a piece of it) are both within `rim_tolerance_m`.
 //   boundary grasp  a BoundaryGraspPlanner fed every frame's detection → the other hand moves
@@ -92,6 +95,11 @@ struct HeldTrialSettings {
   /// sets 4 for the knit cap).
   int detect_retries = 0;
   double retry_turn_deg = 45;
+  /// Before each re-presentation's turn the holding hand lifts the garment this far in
+  /// retry_shake_s and comes back down as fast (0 = no shake): the cloth falls again and hangs
+  /// anew.
+  double retry_shake_m = 0;
+  double retry_shake_s = 0.25;
   /// Frames agree when the larger of the two mean distances between their 1 cm points (each
   /// set's to the other's closed loop) is at most look_agreement_m. A look's answer is its ok
   /// frame with the most agreeing frames (detect::frame_consensus; ties: the latest) when at
@@ -136,9 +144,9 @@ struct HeldTrialSettings {
 /// T-shirt-like garment at a child's size (chest 0.60 m, 10 cm sleeves), held higher. The knit
 /// cap: cycles within ±25 % of the opening's rest length (the detector's default is ±50 %) and up
 /// to 4 more looks from a turned hold while none is found (detect_retries = 4; 0 is the thesis's
-/// one look), only cycles whose points face the camera (min_facing 0.2), the 3-D output's depths
-/// chosen along the cycle within 2 … 4 px (depth_radius 4); the other kinds: ±50 %, one look, the
-/// thesis's selection and p*.
+/// one look), the cap shaken before each (retry_shake_m 0.1), only cycles whose points face the
+/// camera (min_facing 0.2), the 3-D output's depths chosen along the cycle within 2 … 4 px
+/// (depth_radius 4); the other kinds: ±50 %, one look, the thesis's selection and p*.
 HeldTrialSettings held_trial_settings(sim::GarmentKind kind);
 
 /// The scene of trial `seed`: default workcell without objects or candy, the garment dropped at
@@ -223,5 +231,8 @@ HeldTrial run_held_trial(const HeldTrialSettings& settings, std::uint64_t seed,
 
 /// The trial as a JSON object (without the frame).
 std::string to_json(const HeldTrial& t);
+/// Every setting, by name (`hemline task held` writes it next to the trials and resumes only a
+/// run made with the same settings).
+std::string to_json(const HeldTrialSettings& s);
 
 }  // namespace hemline::task
