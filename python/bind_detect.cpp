@@ -392,4 +392,12 @@ void bind_detect(py::module_& m) {
       "One interactive detection and grasping trial in the simulated workcell (thesis 4.3.4): "
       "initial grasp, held detection, boundary grasp, scored against the ground truth. Returns a "
       "dict per stage.");
+  m.def(
+      "held_trial_settings",
+      [](const std::string& garment) {
+        return json_of(task::to_json(task::held_trial_settings(sim::garment_kind(garment))));
+      },
+      py::arg("garment") = "knit_cap",
+      "The settings held_trial() runs a garment kind with, every one by name (the record "
+      "`hemline task held` writes to OUT/<garment>/settings.json).");
 }

@@ -183,6 +183,15 @@ def test_held_trial_in_the_workcell():
     assert all(f["ok"] and f["rim_error_m"] < 0.03 for f in t["detection"]["frames"])
 
 
+def test_held_trial_settings_name_each_garments_choices():
+    cap, stocking = hemline.held_trial_settings("knit_cap"), hemline.held_trial_settings("stocking")
+    assert cap["kind"] == "knit_cap" and cap["retry_shake_m"] == 0.1 and cap["detect_retries"] == 4
+    assert stocking["detect_retries"] == 0 and stocking["held"]["depth_radius"] == -1
+    assert cap["held"]["edges"]["threshold"] == stocking["held"]["edges"]["threshold"]
+    with pytest.raises(ValueError, match="mitten"):
+        hemline.held_trial_settings("mitten")
+
+
 def test_frame_consensus_trusts_the_loop_most_frames_agree_with():
     a = np.linspace(0, 2 * np.pi, 50, endpoint=False)
     rim = lambda dx: np.stack([dx + 0.08 * np.cos(a), 0.08 * np.sin(a), np.ones_like(a)], axis=1)
