@@ -122,13 +122,13 @@ void add_task(CLI::App& app) {
   cmd->add_option("--retries", o->retries,
                   "Looks again from a hold turned by ±45°, ±90°, … while no frame found an "
                   "opening, up to this many times (0 = one look, the thesis's protocol; default: "
-                  "the trial's: 4 for the knit cap, else 0)");
+                  "the trial's 4)");
   cmd->add_option("--retry-turn", o->retry_turn,
                   "... the hold turned by this many degrees about the vertical at each look (its "
                   "multiples in turn; default: the trial's 45)");
   cmd->add_option("--retry-shake", o->retry_shake,
                   "... after a lift of the garment by this many metres and back, fast (0.25 s "
-                  "each way; default: the trial's: 0.1 for the knit cap, else 0 = no shake)");
+                  "each way; default: the trial's 0.1; 0 = no shake)");
   cmd->add_option("--consensus-frames", o->consensus_frames,
                   "A look's answer is the frame most of its frames agree with when this many do "
                   "(itself included), else its latest frame with an opening (default: the "

@@ -186,7 +186,8 @@ def test_held_trial_in_the_workcell():
 def test_held_trial_settings_name_each_garments_choices():
     cap, stocking = hemline.held_trial_settings("knit_cap"), hemline.held_trial_settings("stocking")
     assert cap["kind"] == "knit_cap" and cap["retry_shake_m"] == 0.1 and cap["detect_retries"] == 4
-    assert stocking["detect_retries"] == 0 and stocking["held"]["depth_radius"] == -1
+    assert stocking["detect_retries"] == 4 and stocking["retry_shake_m"] == 0.1
+    assert stocking["held"]["depth_radius"] == -1 and stocking["held"]["length_tolerance"] == 0.5
     assert cap["held"]["edges"]["threshold"] == stocking["held"]["edges"]["threshold"]
     with pytest.raises(ValueError, match="mitten"):
         hemline.held_trial_settings("mitten")

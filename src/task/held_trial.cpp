@@ -166,8 +166,7 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // its length test is tighter than the detector's generic ±50 %: the commonest false positive, a
   // piece of the rim 0.26–0.33 m long (of 0.5 m), fails it, and the robot looks again from a
   // turned hold (+45°, −45°, +90°, −90°). Measured (seeds 1–150): 92/150 overall with one look at
-  // ±50 %, 106/150 so. Not for the others (seeds 1–50: stocking 26 vs 28/50 — more looks, more
-  // false positives —, leg warmer 0 vs 1, T-shirt-like 6 vs 7, glove 0 vs 0).
+  // ±50 %, 106/150 so (the looks then unshaken).
   // And, since it looks again, only cycles whose points face the camera (|cos| ≥ 0.2, within 78°
   // of facing it): an edge-on cycle is most often a near rim joined to a far fold, and the next
   // look may show the rim. Seeds 1–150: 116/150 against 109 without the test. With one look a
@@ -178,15 +177,18 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   // the far surface and the 1 cm points miss the rim. Seeds 1–50 / 51–100 / 101–150: 43 / 37 /
   // 39 = 119/150 against 40 / 38 / 38 = 116 (the plain nearest pixel within 4 px: 43 / 35 / 38).
   // Not for the others (seeds 1–50: stocking 28, leg warmer 1, T-shirt-like 6 vs 7, glove 0).
-  // And before each re-presentation a shake (lifted 10 cm and lowered, 0.25 s each way): the
-  // turn alone leaves the cap hanging in the folds that hid its rim; shaken, it falls anew.
-  // Seeds 1–50 / 51–100 / 101–150: 47 / 43 / 45 = 135/150 against 43 / 37 / 39 = 119.
+  // Every garment: up to 4 more looks while none found an opening, each after a shake (lifted
+  // 10 cm and lowered, 0.25 s each way) and a turn: the turn alone leaves the garment hanging in
+  // the folds that hid its rim; shaken, it falls anew. Knit cap seeds 1–50 / 51–100 / 101–150:
+  // 47 / 43 / 45 = 135/150 against 43 / 37 / 39 = 119 with unshaken looks. The others, seeds
+  // 1–50, against one look: stocking 35 vs 28 (seeds 51–100: 25 vs 24), leg warmer 6 vs 1,
+  // T-shirt-like 8 vs 7, glove 1 vs 0 (unshaken looks had cost the stocking 2).
+  s.detect_retries = 4;
+  s.retry_shake_m = 0.1;
   if (kind == sim::GarmentKind::KnitCap) {
     s.held.length_tolerance = 0.25;
-    s.detect_retries = 4;
     s.held.min_facing = 0.2;
     s.held.depth_radius = 4;
-    s.retry_shake_m = 0.1;
   }
   return s;
 }

@@ -173,6 +173,7 @@ TEST(HeldTrial, TShirtLikeGarmentIsAChildsShirtWithinReach) {
   // by the same initial grasp (the arms do not reach an adult's sweater spread on the table).
   HeldTrialSettings s = held_trial_settings(sim::GarmentKind::Sweater);
   EXPECT_DOUBLE_EQ(s.dims.at("chest_circumference"), 0.60);
+  s.detect_retries = 0;  // the initial grasp is what this tests
   s.detect_frames = 1;
   s.average_frames = 1;
   const HeldTrial t = run_held_trial(s, 4);

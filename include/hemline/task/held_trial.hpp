@@ -92,12 +92,12 @@ struct HeldTrialSettings {
   /// Looks after the first when a look's frames found no opening: the holding hand turns the
   /// garment about the vertical (by +retry_turn_deg, −retry_turn_deg, +2·…, …) and the robot
   /// looks again (a re-presentation; 0 = one look, the thesis's protocol; held_trial_settings()
-  /// sets 4 for the knit cap).
+  /// sets 4).
   int detect_retries = 0;
   double retry_turn_deg = 45;
   /// Before each re-presentation's turn the holding hand lifts the garment this far in
-  /// retry_shake_s and comes back down as fast (0 = no shake): the cloth falls again and hangs
-  /// anew.
+  /// retry_shake_s and comes back down as fast (0 = no shake; held_trial_settings() sets 0.1): the
+  /// cloth falls again and hangs anew.
   double retry_shake_m = 0;
   double retry_shake_s = 0.25;
   /// Frames agree when the larger of the two mean distances between their 1 cm points (each
@@ -141,12 +141,13 @@ struct HeldTrialSettings {
 /// The settings for a garment kind: the knit cap is a long beanie (height 0.30 m: elongated, as
 /// the initial grasp assumes), v₁ to the wider end; the stocking's open top is its narrower end
 /// (the foot is wider); a leg warmer's two ends are alike (either counts); the sweater is the
-/// T-shirt-like garment at a child's size (chest 0.60 m, 10 cm sleeves), held higher. The knit
-/// cap: cycles within ±25 % of the opening's rest length (the detector's default is ±50 %) and up
-/// to 4 more looks from a turned hold while none is found (detect_retries = 4; 0 is the thesis's
-/// one look), the cap shaken before each (retry_shake_m 0.1), only cycles whose points face the
-/// camera (min_facing 0.2), the 3-D output's depths chosen along the cycle within 2 … 4 px
-/// (depth_radius 4); the other kinds: ±50 %, one look, the thesis's selection and p*.
+/// T-shirt-like garment at a child's size (chest 0.60 m, 10 cm sleeves), held higher. Every kind:
+/// up to 4 more looks from a turned hold while none found an opening (detect_retries = 4; 0 is
+/// the thesis's one look), the garment shaken before each (retry_shake_m 0.1). The knit cap:
+/// cycles within ±25 % of the opening's rest length (the detector's default is ±50 %), only
+/// cycles whose points face the camera (min_facing 0.2), the 3-D output's depths chosen along the
+/// cycle within 2 … 4 px (depth_radius 4); the other kinds: ±50 %, the thesis's selection and
+/// p*.
 HeldTrialSettings held_trial_settings(sim::GarmentKind kind);
 
 /// The scene of trial `seed`: default workcell without objects or candy, the garment dropped at
