@@ -434,8 +434,7 @@ void add_detect(CLI::App& app) {
         const fs::path file = dir / "scenes" / (sc.id + ".json");
         json r;
         if (o->resume && fs::exists(file)) {
-          std::ifstream in(file);
-          r = json::parse(in);
+          r = read_json_file(file);
         } else {
           sim::Workcell w(sc.scene, k + 1);
           if (o->drop > 0) w.step(o->settle);

@@ -51,16 +51,6 @@ std::string first_difference(const json& a, const json& b, const std::string& at
   return a == b ? "" : (at.empty() ? "(the whole value)" : at);
 }
 
-json read_json_file(const fs::path& file) {
-  std::ifstream in(file);
-  require(in.good(), file.string(), ": cannot be read");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw InvalidArgument(file.string() + ": not JSON (" + e.what() + ")");
-  }
-}
-
 }  // namespace
 
 void add_task(CLI::App& app) {

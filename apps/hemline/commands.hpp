@@ -49,4 +49,8 @@ struct HeldDetectorFlags {
 /// beside the source tree). Empty if neither exists.
 std::filesystem::path shared_data_dir();
 
+/// A JSON file a study wrote (a kept trial or scene on --resume).
+/// @throws InvalidArgument naming the file if it cannot be read or is not JSON.
+nlohmann::json read_json_file(const std::filesystem::path& file);
+
 }  // namespace hemline::cli

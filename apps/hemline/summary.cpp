@@ -1,4 +1,5 @@
 #include <cstdlib>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -162,6 +163,16 @@ fs::path shared_data_dir() {
   const fs::path def = HEMLINE_DEFAULT_SHARED_DATA;
   if (fs::is_directory(def, ec)) return fs::weakly_canonical(def, ec);
   return {};
+}
+
+nlohmann::json read_json_file(const fs::path& file) {
+  std::ifstream in(file);
+  require(in.good(), file.string(), ": cannot be read");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidArgument(file.string() + ": not JSON (" + e.what() + ")");
+  }
 }
 
 }  // namespace hemline::cli

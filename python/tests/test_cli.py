@@ -262,3 +262,11 @@ def test_task_held_writes_trials_table_figures_and_resumes(tmp_path):
     assert bad.returncode != 0 and "1.json: not JSON" in bad.stderr
     bad = run("task", "held", "--garment", "mitten", "--out", out, check=False)
     assert bad.returncode != 0 and "knit_cap" in bad.stderr
+
+
+def test_detect_study_resume_names_a_kept_scene_that_is_not_json(tmp_path):
+    scenes = tmp_path / "study" / "scenes"
+    scenes.mkdir(parents=True)
+    (scenes / "leg_warmer-size0-pose0-black.json").write_text('{"id":')  # the first scene's file
+    bad = run("detect", "study", "--resume", "--figures", "0", "--out", tmp_path / "study", check=False)
+    assert bad.returncode != 0 and "leg_warmer-size0-pose0-black.json: not JSON" in bad.stderr
