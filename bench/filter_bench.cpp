@@ -13,8 +13,9 @@
 
 #include "hemline/core/synthetic.hpp"
 #include "hemline/filter/filter.hpp"
-#include "hemline/filter/robot.hpp"
+#include "hemline/filter/primitive_file.hpp"
 #include "hemline/io/pcd.hpp"
+#include "hemline/robot/model.hpp"
 #include "ratio_reporter.hpp"
 
 #ifdef HEMLINE_BENCH_PCL
@@ -37,7 +38,7 @@ const char* kConfig = R"(<pointcloudfilter>
 struct Scene {
   OrganizedCloud cloud;
   filter::FilterConfig config;
-  std::vector<filter::Primitive> one, many;
+  std::vector<robot::Primitive> one, many;
 };
 
 const Scene& scene() {
@@ -58,9 +59,9 @@ const Scene& scene() {
     sc.config = filter::parse_filter_config(kConfig, "bench");
     Eigen::Isometry3d W = Eigen::Isometry3d::Identity();
     W.translation() = Eigen::Vector3d(-0.1, -0.1, 1.2);
-    sc.one = {filter::make_box("workspace", W, {1.2, 0.9, 1.0})};
-    const auto robot = filter::RobotModel::from_urdf_file(std::string(HEMLINE_SOURCE_DIR) +
-                                                          "/data/robot/bimanual.urdf");
+    sc.one = {robot::make_box("workspace", W, {1.2, 0.9, 1.0})};
+    const auto robot = robot::RobotModel::from_urdf_file(std::string(HEMLINE_SOURCE_DIR) +
+                                                         "/data/robot/bimanual.urdf");
     auto q = robot.zero_positions();
     for (const char* a : {"la_", "ra_"}) {
       q[std::string(a) + "j2"] = 0.6;
@@ -79,24 +80,24 @@ const Scene& scene() {
 }
 
 // Workspace + n small robot-named primitives scattered over the view.
-std::vector<filter::Primitive> scattered(int n) {
+std::vector<robot::Primitive> scattered(int n) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> X(-0.7, 0.5), Y(-0.5, 0.2), Z(0.6, 1.8), R(0.02, 0.05);
-  std::vector<filter::Primitive> ps = scene().one;
+  std::vector<robot::Primitive> ps = scene().one;
   for (int i = 0; i < n - 1; ++i) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = Eigen::AngleAxisd(R(rng) * 60, Eigen::Vector3d(X(rng), Y(rng), 1).normalized())
                      .toRotationMatrix();
     T.translation() = Eigen::Vector3d(X(rng), Y(rng), Z(rng));
     ps.push_back(
-        i % 2 ? filter::make_box(to_message("ra_b", i), T, Eigen::Vector3d::Constant(2 * R(rng)))
-              : filter::make_capsule(to_message("rh_c", i), T, R(rng), 2 * R(rng)));
+        i % 2 ? robot::make_box(to_message("ra_b", i), T, Eigen::Vector3d::Constant(2 * R(rng)))
+              : robot::make_capsule(to_message("rh_c", i), T, R(rng), 2 * R(rng)));
   }
   return ps;
 }
 
 template <class Fn>
-void run(benchmark::State& state, const std::vector<filter::Primitive>& prims, Fn&& fn) {
+void run(benchmark::State& state, const std::vector<robot::Primitive>& prims, Fn&& fn) {
   std::size_t out = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -109,19 +110,19 @@ void run(benchmark::State& state, const std::vector<filter::Primitive>& prims, F
   state.counters["kept"] = static_cast<double>(out);
 }
 
-std::size_t reference(OrganizedCloud& c, const std::vector<filter::Primitive>& p) {
+std::size_t reference(OrganizedCloud& c, const std::vector<robot::Primitive>& p) {
   return filter::apply_filter_reference(scene().config, p, c).output_points;
 }
-std::size_t culled1(OrganizedCloud& c, const std::vector<filter::Primitive>& p) {
+std::size_t culled1(OrganizedCloud& c, const std::vector<robot::Primitive>& p) {
   return filter::apply_filter(scene().config, p, c, nullptr, {1}).output_points;
 }
-std::size_t culled(OrganizedCloud& c, const std::vector<filter::Primitive>& p) {
+std::size_t culled(OrganizedCloud& c, const std::vector<robot::Primitive>& p) {
   return filter::apply_filter(scene().config, p, c).output_points;
 }
 
 #ifdef HEMLINE_BENCH_PCL
 // PCL CropBox per primitive (oriented bounding box) → group map → the same DNF logic and removal.
-std::size_t pcl_cropbox(const std::vector<filter::Primitive>& prims) {
+std::size_t pcl_cropbox(const std::vector<robot::Primitive>& prims) {
   static const pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = [] {
     auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     const auto& s = scene().cloud;
@@ -164,7 +165,7 @@ std::size_t pcl_cropbox(const std::vector<filter::Primitive>& prims) {
 void register_all() {
   struct Case {
     const char* name;
-    const std::vector<filter::Primitive>* prims;
+    const std::vector<robot::Primitive>* prims;
   };
   static const Case cases[] = {{"table41a_1prim", &scene().one},
                                {"table41b_124prim", &scene().many}};
@@ -192,7 +193,7 @@ void register_all() {
         ->ReportAggregatesOnly(true);
 #endif
   }
-  static std::vector<std::vector<filter::Primitive>> sweeps;
+  static std::vector<std::vector<robot::Primitive>> sweeps;
   for (int n : {1, 10, 100, 1000}) sweeps.push_back(scattered(n));
   for (const auto& s : sweeps) {
     const auto* p = &s;

@@ -237,7 +237,7 @@ void bind_detect(py::module_& m) {
         o.length_tolerance = length_tolerance;
         o.length_weight = length_weight;
         o.min_facing = min_facing;
-        if (roi) o.roi = detect::PixelBox{(*roi)[0], (*roi)[1], (*roi)[2], (*roi)[3]};
+        if (roi) o.roi = PixelBox{(*roi)[0], (*roi)[1], (*roi)[2], (*roi)[3]};
         o.max_depth_m = max_depth;
         o.edges.normal_range = normal_range;
         o.edges.threshold = threshold;
@@ -299,7 +299,8 @@ void bind_detect(py::module_& m) {
                        const Eigen::Vector3d& camera_point, double segment_length) {
              detect::BoundaryGraspOptions o;
              o.segment_length_m = segment_length;
-             return detect::BoundaryGraspPlanner(parse_hand(hand), robot_point, camera_point, o);
+             return detect::BoundaryGraspPlanner(robot::parse_hand(hand), robot_point, camera_point,
+                                                 o);
            }),
            py::arg("hand"), py::arg("robot_point"), py::arg("camera_point"),
            py::arg("segment_length") = 0.05)

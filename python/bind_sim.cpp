@@ -114,8 +114,8 @@ void bind_sim(py::module_& m) {
           "move_hand",
           [](sim::Workcell& w, const std::string& hand, const Eigen::Vector3d& p,
              const Eigen::Vector3d& approach, const Eigen::Vector3d& orientation, double dur) {
-            const MotionResult r =
-                w.robot().move_hand(parse_hand(hand), grasp_pose(p, approach, orientation), dur);
+            const robot::MotionResult r = w.robot().move_hand(
+                robot::parse_hand(hand), robot::grasp_pose(p, approach, orientation), dur);
             return py::make_tuple(r.accepted, r.message);
           },
           py::arg("hand"), py::arg("position"), py::arg("approach") = Eigen::Vector3d(0, 0, -1),
@@ -125,8 +125,8 @@ void bind_sim(py::module_& m) {
           "move_hand_free",
           [](sim::Workcell& w, const std::string& hand, const Eigen::Vector3d& p,
              const Eigen::Vector3d& approach, const Eigen::Vector3d& orientation, double dur) {
-            const MotionResult r = w.robot().move_hand_free(
-                parse_hand(hand), grasp_pose(p, approach, orientation), dur);
+            const robot::MotionResult r = w.robot().move_hand_free(
+                robot::parse_hand(hand), robot::grasp_pose(p, approach, orientation), dur);
             return py::make_tuple(r.accepted, r.message);
           },
           py::arg("hand"), py::arg("position"), py::arg("approach") = Eigen::Vector3d(0, 0, -1),
@@ -135,19 +135,19 @@ void bind_sim(py::module_& m) {
       .def(
           "hand_moving",
           [](const sim::Workcell& w, const std::string& hand) {
-            return w.robot().hand_moving(parse_hand(hand));
+            return w.robot().hand_moving(robot::parse_hand(hand));
           },
           py::arg("hand"))
       .def(
           "set_posture",
           [](sim::Workcell& w, const std::string& hand, const std::string& posture) {
-            w.robot().set_posture(parse_hand(hand), parse_posture(posture));
+            w.robot().set_posture(robot::parse_hand(hand), robot::parse_posture(posture));
           },
           py::arg("hand"), py::arg("posture"), "pre_grasp, grasp or post_grasp")
       .def(
           "hand_pose",
           [](const sim::Workcell& w, const std::string& hand) {
-            return Eigen::Matrix4d(w.robot().hand_pose(parse_hand(hand)).matrix());
+            return Eigen::Matrix4d(w.robot().hand_pose(robot::parse_hand(hand)).matrix());
           },
           py::arg("hand"))
       .def("joint_state", [](const sim::Workcell& w) { return w.robot().joint_state(); });

@@ -11,7 +11,7 @@
 #include "hemline/core/frame.hpp"
 #include "hemline/core/synthetic.hpp"
 #include "hemline/filter/filter.hpp"
-#include "hemline/filter/robot.hpp"
+#include "hemline/filter/primitive_file.hpp"
 #include "hemline/filter/tabletop.hpp"
 #include "hemline/io/camera_json.hpp"
 #include "hemline/io/image_io.hpp"
@@ -21,6 +21,7 @@
 #include "hemline/io/rgbd.hpp"
 #include "hemline/io/sequence.hpp"
 #include "hemline/model/experiments.hpp"
+#include "hemline/robot/model.hpp"
 #include "hemline/topology/curves.hpp"
 
 namespace py = pybind11;
@@ -154,31 +155,31 @@ py::dict result_dict(const filter::FilterResult& r) {
 }
 
 void bind_filter(py::module_& m) {
-  py::enum_<filter::PrimitiveType>(m, "PrimitiveType")
-      .value("BOX", filter::PrimitiveType::kBox)
-      .value("ELLIPSOID", filter::PrimitiveType::kEllipsoid)
-      .value("CYLINDER", filter::PrimitiveType::kCylinder)
-      .value("CAPSULE", filter::PrimitiveType::kCapsule)
-      .value("HALFSPACE", filter::PrimitiveType::kHalfSpace);
-  py::class_<filter::Primitive>(
+  py::enum_<robot::PrimitiveType>(m, "PrimitiveType")
+      .value("BOX", robot::PrimitiveType::kBox)
+      .value("ELLIPSOID", robot::PrimitiveType::kEllipsoid)
+      .value("CYLINDER", robot::PrimitiveType::kCylinder)
+      .value("CAPSULE", robot::PrimitiveType::kCapsule)
+      .value("HALFSPACE", robot::PrimitiveType::kHalfSpace);
+  py::class_<robot::Primitive>(
       m, "Primitive",
       "Filter primitive: type, 4x4 pose in the world, full extents (m), description")
       .def(py::init([](const std::string& type, const std::string& desc, const Eigen::Matrix4d& X,
                        const Eigen::Vector3d& ext) {
-             filter::Primitive p{filter::parse_primitive_type(type), iso(X), ext, desc};
+             robot::Primitive p{robot::parse_primitive_type(type), iso(X), ext, desc};
              p.validate("Primitive");
              return p;
            }),
            py::arg("type"), py::arg("description"), py::arg("pose") = Eigen::Matrix4d::Identity(),
            py::arg("extents") = Eigen::Vector3d::Ones())
-      .def_readonly("type", &filter::Primitive::type)
-      .def_readonly("description", &filter::Primitive::description)
-      .def_readonly("extents", &filter::Primitive::extents)
-      .def_property_readonly(
-          "pose", [](const filter::Primitive& p) { return p.X_world_primitive.matrix(); })
-      .def("contains", &filter::Primitive::contains, py::arg("p_world"), py::arg("padding") = 0.0)
-      .def("__repr__", [](const filter::Primitive& p) {
-        return to_message("<Primitive ", filter::to_string(p.type), " '", p.description, "'>");
+      .def_readonly("type", &robot::Primitive::type)
+      .def_readonly("description", &robot::Primitive::description)
+      .def_readonly("extents", &robot::Primitive::extents)
+      .def_property_readonly("pose",
+                             [](const robot::Primitive& p) { return p.X_world_primitive.matrix(); })
+      .def("contains", &robot::Primitive::contains, py::arg("p_world"), py::arg("padding") = 0.0)
+      .def("__repr__", [](const robot::Primitive& p) {
+        return to_message("<Primitive ", robot::to_string(p.type), " '", p.description, "'>");
       });
   m.def("read_primitives", &filter::read_primitives, py::arg("path"));
   m.def("write_primitives_json", &filter::write_primitives_json, py::arg("path"),
@@ -201,7 +202,7 @@ void bind_filter(py::module_& m) {
       });
   m.def(
       "apply_filter",
-      [](const filter::FilterConfig& cfg, const std::vector<filter::Primitive>& prims,
+      [](const filter::FilterConfig& cfg, const std::vector<robot::Primitive>& prims,
          OrganizedCloud& cloud, py::object depth, int threads, bool reference) {
         DepthImage d;
         const bool has_depth = !depth.is_none();
@@ -220,20 +221,19 @@ void bind_filter(py::module_& m) {
       py::arg("threads") = 0, py::arg("reference") = false,
       "Filters `cloud` in place; returns counts per action and group (and the filtered depth image "
       "if given)");
-  py::class_<filter::RobotModel>(m, "RobotModel", "URDF robot for self-filtering (urdfdom + KDL)")
-      .def_static("from_urdf_file", &filter::RobotModel::from_urdf_file, py::arg("path"))
-      .def_property_readonly("name", &filter::RobotModel::name)
+  py::class_<robot::RobotModel>(m, "RobotModel", "URDF robot for self-filtering (urdfdom + KDL)")
+      .def_static("from_urdf_file", &robot::RobotModel::from_urdf_file, py::arg("path"))
+      .def_property_readonly("name", &robot::RobotModel::name)
       .def_property_readonly("joint_names",
-                             [](const filter::RobotModel& r) {
+                             [](const robot::RobotModel& r) {
                                std::vector<std::string> v;
                                for (const auto& j : r.joints()) v.push_back(j.name);
                                return v;
                              })
-      .def("zero_positions", &filter::RobotModel::zero_positions)
+      .def("zero_positions", &robot::RobotModel::zero_positions)
       .def(
           "link_poses",
-          [](const filter::RobotModel& r, const filter::JointPositions& q,
-             const Eigen::Matrix4d& X) {
+          [](const robot::RobotModel& r, const robot::JointState& q, const Eigen::Matrix4d& X) {
             std::map<std::string, Eigen::Matrix4d> out;
             for (const auto& [k, v] : r.link_poses(q, iso(X))) out[k] = v.matrix();
             return out;
@@ -241,8 +241,9 @@ void bind_filter(py::module_& m) {
           py::arg("joints"), py::arg("X_world_root") = Eigen::Matrix4d::Identity())
       .def(
           "collision_primitives",
-          [](const filter::RobotModel& r, const filter::JointPositions& q,
-             const Eigen::Matrix4d& X) { return r.collision_primitives(q, iso(X)); },
+          [](const robot::RobotModel& r, const robot::JointState& q, const Eigen::Matrix4d& X) {
+            return r.collision_primitives(q, iso(X));
+          },
           py::arg("joints"), py::arg("X_world_root") = Eigen::Matrix4d::Identity());
   m.def(
       "tabletop_from_plane",

@@ -1,6 +1,5 @@
 hemline_add_module(core
   SOURCES core/cloud.cpp core/pose.cpp core/camera.cpp core/frame.cpp core/mesh.cpp core/synthetic.cpp
-          core/robot.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 hemline_add_module(io
@@ -25,12 +24,16 @@ hemline_add_module(vision
 set_source_files_properties(vision/depth_edges.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-math-errno;-fno-trapping-math")
 
+hemline_add_module(robot
+  SOURCES robot/primitive.cpp robot/robot.cpp robot/model.cpp
+  PUBLIC_DEPS hemline::core Eigen3::Eigen
+  PRIVATE_DEPS hemline::io pugixml nlohmann_json::nlohmann_json ${URDFDOM_MODEL_LIBRARY} ${KDL_LIBRARY})
+target_include_directories(hemline_robot SYSTEM PRIVATE ${URDFDOM_INCLUDE_DIR} ${KDL_INCLUDE_DIR})
+
 hemline_add_module(filter
-  SOURCES filter/primitive.cpp filter/config.cpp filter/filter.cpp filter/robot.cpp filter/tabletop.cpp
-  PUBLIC_DEPS hemline::core hemline::vision
-  PRIVATE_DEPS hemline::io pugixml nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-               ${URDFDOM_MODEL_LIBRARY} ${KDL_LIBRARY})
-target_include_directories(hemline_filter SYSTEM PRIVATE ${URDFDOM_INCLUDE_DIR} ${KDL_INCLUDE_DIR})
+  SOURCES filter/primitive_file.cpp filter/config.cpp filter/filter.cpp filter/tabletop.cpp
+  PUBLIC_DEPS hemline::core hemline::robot hemline::vision
+  PRIVATE_DEPS hemline::io pugixml nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
 hemline_add_module(topology
   SOURCES topology/curves.cpp topology/cycles.cpp topology/skeleton_graph.cpp
@@ -43,13 +46,13 @@ hemline_add_module(model
 hemline_add_module(detect
   SOURCES detect/turning.cpp detect/garment_template.cpp detect/spread.cpp detect/figures.cpp
           detect/photo.cpp detect/initial_models.cpp detect/held.cpp detect/grasp.cpp
-  PUBLIC_DEPS hemline::core hemline::vision hemline::topology hemline::model
+  PUBLIC_DEPS hemline::core hemline::robot hemline::vision hemline::topology hemline::model
   PRIVATE_DEPS hemline::io opencv::core opencv::imgproc nlohmann_json::nlohmann_json)
 target_compile_definitions(hemline_detect PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 hemline_add_module(head
   SOURCES head/coordinates.cpp
-  PUBLIC_DEPS hemline::core Eigen3::Eigen)
+  PUBLIC_DEPS hemline::core hemline::robot Eigen3::Eigen)
 
 hemline_add_module(policy
   SOURCES policy/cmaes.cpp policy/surrogate.cpp policy/bspline.cpp policy/toy.cpp policy/study.cpp
@@ -59,8 +62,8 @@ hemline_add_module(policy
 hemline_add_module(sim
   SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/constraint_order.cpp sim/cloth.cpp sim/cap_task.cpp
           sim/render.cpp sim/kinect.cpp sim/robot.cpp sim/scene.cpp sim/workcell.cpp
-          sim/script.cpp sim/spread_scenes.cpp
-  PUBLIC_DEPS hemline::core hemline::filter Eigen3::Eigen
+          sim/script.cpp sim/spread_scenes.cpp sim/cell.cpp
+  PUBLIC_DEPS hemline::core hemline::robot Eigen3::Eigen
   PRIVATE_DEPS hemline::io opencv::core opencv::imgproc OpenMP::OpenMP_CXX
                nlohmann_json::nlohmann_json)
 target_compile_definitions(hemline_sim PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

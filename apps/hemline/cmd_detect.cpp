@@ -11,13 +11,13 @@
 
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
-#include "hemline/core/robot.hpp"
 #include "hemline/detect/figures.hpp"
 #include "hemline/detect/grasp.hpp"
 #include "hemline/detect/held.hpp"
 #include "hemline/detect/spread.hpp"
 #include "hemline/io/image_io.hpp"
 #include "hemline/io/sequence.hpp"
+#include "hemline/robot/robot.hpp"
 #include "hemline/sim/spread_scenes.hpp"
 #include "hemline/vision/depth_edges.hpp"
 
@@ -321,7 +321,7 @@ void add_detect(CLI::App& app) {
       detect::HeldOptions opts;
       opts.expected_length_m = o->length;
       o->detector.apply(opts);
-      if (!o->roi.empty()) opts.roi = detect::PixelBox{o->roi[0], o->roi[1], o->roi[2], o->roi[3]};
+      if (!o->roi.empty()) opts.roi = PixelBox{o->roi[0], o->roi[1], o->roi[2], o->roi[3]};
       opts.validate("hemline detect held");
       // Each frame's detection (on the mean of the --average frames ending at it).
       struct Detected {
@@ -360,7 +360,7 @@ void add_detect(CLI::App& app) {
       std::optional<detect::BoundaryGrasp> grasp;
       if (!o->hand.empty() && !agreeing.empty()) {
         const Eigen::Vector3d robot(o->robot_point[0], o->robot_point[1], o->robot_point[2]);
-        detect::BoundaryGraspPlanner planner(parse_hand(o->hand), robot,
+        detect::BoundaryGraspPlanner planner(robot::parse_hand(o->hand), robot,
                                              d.f.camera.X_world_camera().translation());
         for (int i : agreeing) grasp = planner.update(loops[static_cast<std::size_t>(i)]);
       }

@@ -6,10 +6,11 @@
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
 #include "hemline/filter/filter.hpp"
-#include "hemline/filter/robot.hpp"
+#include "hemline/filter/primitive_file.hpp"
 #include "hemline/io/image_io.hpp"
 #include "hemline/io/pcd.hpp"
 #include "hemline/io/ply.hpp"
+#include "hemline/robot/model.hpp"
 
 namespace hemline::cli {
 
@@ -79,10 +80,10 @@ void add_filter(CLI::App& app) {
     require(!o->primitives.empty() || !o->urdf.empty(), "filter: give --primitives and/or --urdf");
     require(o->urdf.empty() == o->joints.empty(), "filter: --urdf and --joints go together");
     const filter::FilterConfig cfg = filter::read_filter_config(o->config);
-    std::vector<filter::Primitive> prims;
+    std::vector<robot::Primitive> prims;
     if (!o->primitives.empty()) prims = filter::read_primitives(o->primitives);
     if (!o->urdf.empty()) {
-      const auto robot = filter::RobotModel::from_urdf_file(o->urdf);
+      const auto robot = robot::RobotModel::from_urdf_file(o->urdf);
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
       if (!o->robot_pose.empty()) {
         std::vector<double> v;
@@ -103,7 +104,7 @@ void add_filter(CLI::App& app) {
         X.linear() = q.toRotationMatrix();
         X.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
       }
-      const auto rp = robot.collision_primitives(filter::read_joint_positions(o->joints, robot), X);
+      const auto rp = robot.collision_primitives(robot::read_joint_positions(o->joints, robot), X);
       prims.insert(prims.end(), rp.begin(), rp.end());
     }
     OrganizedCloud cloud = read_cloud(o->in);

@@ -156,10 +156,10 @@ InitialGrasp initial_grasp(const std::vector<Eigen::Vector3d>& points,
   g.position = points[static_cast<std::size_t>(best)] - options.grasp_depth_m * up;
   g.approach = -up;
   g.orientation = -g.v1;
-  g.hand = g.orientation.dot(e1) >= 0 ? Hand::Left : Hand::Right;
-  g.grasp = grasp_pose(g.position, g.approach, g.orientation);
+  g.hand = g.orientation.dot(e1) >= 0 ? robot::Hand::Left : robot::Hand::Right;
+  g.grasp = robot::grasp_pose(g.position, g.approach, g.orientation);
   g.pre_grasp =
-      grasp_pose(g.position - options.pre_grasp_m * g.approach, g.approach, g.orientation);
+      robot::grasp_pose(g.position - options.pre_grasp_m * g.approach, g.approach, g.orientation);
   return g;
 }
 
@@ -196,7 +196,7 @@ void BoundaryGraspOptions::validate(const std::string& who) const {
           ": plane inlier distance and iterations must be > 0");
 }
 
-BoundaryGraspPlanner::BoundaryGraspPlanner(Hand hand, const Eigen::Vector3d& robot_point,
+BoundaryGraspPlanner::BoundaryGraspPlanner(robot::Hand hand, const Eigen::Vector3d& robot_point,
                                            const Eigen::Vector3d& camera_point,
                                            const BoundaryGraspOptions& options)
     : hand_(hand), robot_(robot_point), camera_(camera_point), options_(options) {
@@ -239,7 +239,7 @@ BoundaryGrasp BoundaryGraspPlanner::update(
   }
 
   // Eqs. 4.16–4.19 for every start n; l is the step count whose length is closest to L.
-  const Eigen::Vector3d v_orient = hand_ == Hand::Left ? up : Eigen::Vector3d(-up);
+  const Eigen::Vector3d v_orient = hand_ == robot::Hand::Left ? up : Eigen::Vector3d(-up);
   std::vector<BoundarySegment> segments;
   for (int n = 0; n < N; ++n) {
     double acc = 0;
@@ -318,14 +318,14 @@ BoundaryGrasp BoundaryGraspPlanner::update(
     const Eigen::Vector3d a_pt = p[s.first], b_pt = p[s.last];
     const Eigen::Vector3d a_star = a_pt - fit.plane.signed_distance(a_pt) * n_pl;
     const Eigen::Vector3d b_star = b_pt - fit.plane.signed_distance(b_pt) * n_pl;
-    Eigen::Vector3d o = hand_ == Hand::Left ? a_star - b_star : b_star - a_star;
+    Eigen::Vector3d o = hand_ == robot::Hand::Left ? a_star - b_star : b_star - a_star;
     o -= o.dot(a) * a;
     if (o.norm() >= 1e-9) {
       g.orientation = o.normalized();
       g.pre_grasp_position = 0.5 * (a_pt + b_pt);
       g.position = g.pre_grasp_position + options_.grasp_distance_m * a;
-      g.pre_grasp = grasp_pose(g.pre_grasp_position, a, g.orientation);
-      g.grasp = grasp_pose(g.position, a, g.orientation);
+      g.pre_grasp = robot::grasp_pose(g.pre_grasp_position, a, g.orientation);
+      g.grasp = robot::grasp_pose(g.position, a, g.orientation);
       if (!feasible || feasible(g)) {
         g.found = true;
         previous_ = std::pair{a_pt, b_pt};

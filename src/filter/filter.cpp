@@ -12,6 +12,9 @@
 
 namespace hemline::filter {
 
+using robot::Primitive;
+using robot::PrimitiveType;
+
 GroupAssignment assign_groups(const FilterConfig& cfg, std::span<const Primitive> prims) {
   std::vector<std::regex> res;
   for (const auto& g : cfg.groups) res.emplace_back(g.regex, std::regex::ECMAScript);

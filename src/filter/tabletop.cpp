@@ -6,6 +6,8 @@
 
 namespace hemline::filter {
 
+using robot::make_box;
+
 Tabletop tabletop_from_plane(const OrganizedCloud& cloud, const Eigen::Vector3d& up,
                              const TabletopOptions& o) {
   require(up.allFinite() && up.norm() > 0, "tabletop_from_plane: up must be a non-zero direction");

@@ -20,8 +20,8 @@ void check_coordinates(const char* fn, double theta, double phi, double delta) {
   require(std::isfinite(delta) && delta >= 0, fn, ": delta = ", delta, " must be finite and >= 0");
 }
 
-double sign_of(Hand h) {
-  return h == Hand::Right ? 1.0 : -1.0;
+double sign_of(robot::Hand h) {
+  return h == robot::Hand::Right ? 1.0 : -1.0;
 }
 
 // Rotates `x` about the unit `axis` by `angle` (Rodrigues).
@@ -56,7 +56,7 @@ void validate(const Ellipsoid& e) {
           "Ellipsoid: axes (u, v, w) must be orthonormal and right-handed");
 }
 
-Vec3 hand_position(const Ellipsoid& e, double theta, double phi, double delta, Hand hand) {
+Vec3 hand_position(const Ellipsoid& e, double theta, double phi, double delta, robot::Hand hand) {
   validate(e);
   check_coordinates("hand_position", theta, phi, delta);
   const double s = sign_of(hand);
@@ -65,7 +65,7 @@ Vec3 hand_position(const Ellipsoid& e, double theta, double phi, double delta, H
          (e.c + delta) * std::sin(theta) * std::sin(phi) * e.w();
 }
 
-HandFrame hand_frame(const Ellipsoid& e, double theta, double phi, double delta, Hand hand) {
+HandFrame hand_frame(const Ellipsoid& e, double theta, double phi, double delta, robot::Hand hand) {
   HandFrame f;
   f.position = hand_position(e, theta, phi, delta, hand);
   const double s = sign_of(hand);
@@ -116,8 +116,8 @@ FrameLimit default_frame_limit(double min_hand_distance, double max_up, double m
 
 std::pair<HandFrame, HandFrame> hand_frames(const Ellipsoid& e, double theta, double phi,
                                             double delta, const FrameLimit& limit) {
-  HandFrame left = hand_frame(e, theta, phi, delta, Hand::Left);
-  HandFrame right = hand_frame(e, theta, phi, delta, Hand::Right);
+  HandFrame left = hand_frame(e, theta, phi, delta, robot::Hand::Left);
+  HandFrame right = hand_frame(e, theta, phi, delta, robot::Hand::Right);
   if (limit) limit(left, right, e, theta, phi);
   return {left, right};
 }

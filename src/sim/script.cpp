@@ -95,15 +95,15 @@ Script parse_script(const std::string& text, const std::string& source) {
     } else if (kind == "posture") {
       check_keys(x, {"action", "hand", "posture", "duration"}, w);
       act.kind = ScriptAction::Kind::Posture;
-      act.hand = parse_hand(get_string(x, "hand", w));
-      act.posture = parse_posture(get_string(x, "posture", w));
+      act.hand = robot::parse_hand(get_string(x, "hand", w));
+      act.posture = robot::parse_posture(get_string(x, "posture", w));
       act.duration = positive(x, "duration", 0.3, w);
     } else if (kind == "move") {
       check_keys(
           x, {"action", "hand", "duration", "position", "garment_point", "approach", "orientation"},
           w);
       act.kind = ScriptAction::Kind::Move;
-      act.hand = parse_hand(get_string(x, "hand", w));
+      act.hand = robot::parse_hand(get_string(x, "hand", w));
       act.duration = positive(x, "duration", 1.0, w);
       require(x.contains("position") != x.contains("garment_point"), w,
               ": a move needs exactly one of 'position' and 'garment_point'");
@@ -118,7 +118,7 @@ Script parse_script(const std::string& text, const std::string& source) {
       }
       if (x.contains("approach")) act.approach = get_vec3(x, "approach", w);
       if (x.contains("orientation")) act.orientation = get_vec3(x, "orientation", w);
-      grasp_pose(Eigen::Vector3d::Zero(), act.approach, act.orientation);  // checks the axes
+      robot::grasp_pose(Eigen::Vector3d::Zero(), act.approach, act.orientation);  // checks the axes
     } else {
       fail(w, ": unknown action '", kind, "'; allowed: wait, move, posture");
     }
@@ -131,7 +131,7 @@ Script read_script(const std::filesystem::path& path) {
   return parse_script(io::detail::read_text_file(path, "script file"), path.string());
 }
 
-Script default_pickup_script(const std::string& garment, Hand hand) {
+Script default_pickup_script(const std::string& garment, robot::Hand hand) {
   Script s;
   auto action = [&](ScriptAction::Kind kind, double duration) {
     ScriptAction a;
@@ -141,7 +141,7 @@ Script default_pickup_script(const std::string& garment, Hand hand) {
     return a;
   };
   auto wait = [&](double d) { return action(ScriptAction::Kind::Wait, d); };
-  auto posture = [&](HandPosture p, double d) {
+  auto posture = [&](robot::HandPosture p, double d) {
     ScriptAction a = action(ScriptAction::Kind::Posture, d);
     a.posture = p;
     return a;
@@ -155,10 +155,10 @@ Script default_pickup_script(const std::string& garment, Hand hand) {
     a.orientation = Eigen::Vector3d(0, 1, 0);
     return a;
   };
-  s.actions = {wait(0.4),        posture(HandPosture::PreGrasp, 0.1),
+  s.actions = {wait(0.4),        posture(robot::HandPosture::PreGrasp, 0.1),
                move(0.05, 1.5),  // pre-grasp: d_pre = 5 cm above (thesis 4.3.1)
-               move(0.004, 0.8), posture(HandPosture::Grasp, 0.3),
-               move(0.35, 2.0),  posture(HandPosture::PostGrasp, 1.0)};
+               move(0.004, 0.8), posture(robot::HandPosture::Grasp, 0.3),
+               move(0.35, 2.0),  posture(robot::HandPosture::PostGrasp, 1.0)};
   return s;
 }
 
@@ -220,8 +220,8 @@ RecordSummary record_sequence(Workcell& cell, const Script& script,
       case ScriptAction::Kind::Move: {
         const Eigen::Vector3d p =
             a.position ? *a.position : cell.garment_point(a.garment, a.opening) + a.offset;
-        const MotionResult r =
-            cell.robot().move_hand(a.hand, grasp_pose(p, a.approach, a.orientation), a.duration);
+        const robot::MotionResult r = cell.robot().move_hand(
+            a.hand, robot::grasp_pose(p, a.approach, a.orientation), a.duration);
         if (!r.accepted) {
           event(to_message(to_string(a.hand), " hand: move refused: ", r.message));
           break;

@@ -14,8 +14,8 @@ constexpr double kTableThickness = 0.03;
 constexpr double kFloorZ = -0.75;
 constexpr std::uint32_t kTableId = 1, kFloorId = 2, kRobotId = 3;
 
-int side(Hand h) {
-  return h == Hand::Left ? 0 : 1;
+int side(robot::Hand h) {
+  return h == robot::Hand::Left ? 0 : 1;
 }
 
 void append(RenderMesh& into, const TriangleMesh& m) {
@@ -27,24 +27,24 @@ void append(RenderMesh& into, const TriangleMesh& m) {
 
 }  // namespace
 
-std::optional<Shape> primitive_shape(const filter::Primitive& p) {
+std::optional<Shape> primitive_shape(const robot::Primitive& p) {
   const Eigen::Isometry3d& X = p.X_world_primitive;
   const Eigen::Vector3d z = X.linear().col(2);
   switch (p.type) {
-    case filter::PrimitiveType::kBox:
+    case robot::PrimitiveType::kBox:
       return BoxShape{X, 0.5 * p.extents};
-    case filter::PrimitiveType::kEllipsoid:
+    case robot::PrimitiveType::kEllipsoid:
       return EllipsoidShape{X.translation(), X.linear(), 0.5 * p.extents};
-    case filter::PrimitiveType::kCylinder:
+    case robot::PrimitiveType::kCylinder:
       return CylinderShape{X.translation() - 0.5 * p.extents.z() * z,
                            X.translation() + 0.5 * p.extents.z() * z,
                            0.25 * (p.extents.x() + p.extents.y())};
-    case filter::PrimitiveType::kCapsule: {
+    case robot::PrimitiveType::kCapsule: {
       const double half = 0.5 * (p.extents.z() - p.extents.x());
       return CapsuleShape{X.translation() - half * z, X.translation() + half * z,
                           0.5 * p.extents.x()};
     }
-    case filter::PrimitiveType::kHalfSpace:
+    case robot::PrimitiveType::kHalfSpace:
       return std::nullopt;
   }
   return std::nullopt;
@@ -111,10 +111,11 @@ void Workcell::reset(std::uint64_t seed) {
                                  scene_.robot_base, scene_.robot_joints));
     if (scene_.robot_joints.empty()) {
       // Home: both hands 30 cm above the table's near half, fingers down, thumbs forward.
-      for (Hand h : {Hand::Left, Hand::Right}) {
-        const double y = h == Hand::Left ? 0.3 : -0.3;
-        robot_->place_hand(h, grasp_pose(Eigen::Vector3d(-0.25, y, 0.3), -Eigen::Vector3d::UnitZ(),
-                                         Eigen::Vector3d::UnitX()));
+      for (robot::Hand h : {robot::Hand::Left, robot::Hand::Right}) {
+        const double y = h == robot::Hand::Left ? 0.3 : -0.3;
+        robot_->place_hand(
+            h, robot::grasp_pose(Eigen::Vector3d(-0.25, y, 0.3), -Eigen::Vector3d::UnitZ(),
+                                 Eigen::Vector3d::UnitX()));
       }
     }
   }
@@ -232,13 +233,13 @@ Eigen::Vector3d Workcell::garment_point(const std::string& name, const std::stri
   fail(scene_.source, ": garment '", name, "' has no opening '", opening, "'; openings: ", all);
 }
 
-const std::vector<Workcell::HeldGrasp>& Workcell::grasps(Hand hand) const {
+const std::vector<Workcell::HeldGrasp>& Workcell::grasps(robot::Hand hand) const {
   return held_[side(hand)];
 }
 
 void Workcell::update_grasps() {
   if (!robot_) return;
-  for (Hand h : {Hand::Left, Hand::Right}) {
+  for (robot::Hand h : {robot::Hand::Left, robot::Hand::Right}) {
     const int s = side(h);
     const bool hold = holds(robot_->posture(h));
     const Eigen::Isometry3d X = robot_->hand_pose(h);
@@ -338,7 +339,8 @@ void Workcell::step(double dt) {
 
 double Workcell::settle_motions(double max_s) {
   const double t0 = time_;
-  while (robot_ && (robot_->hand_moving(Hand::Left) || robot_->hand_moving(Hand::Right)) &&
+  while (robot_ &&
+         (robot_->hand_moving(robot::Hand::Left) || robot_->hand_moving(robot::Hand::Right)) &&
          time_ - t0 < max_s)
     step(kControlStep);
   return time_ - t0;
@@ -411,7 +413,7 @@ std::string Workcell::state_json() const {
   if (robot_) {
     j["joints"] = robot_->joint_state();
     json hands = json::object();
-    for (Hand h : {Hand::Left, Hand::Right}) {
+    for (robot::Hand h : {robot::Hand::Left, robot::Hand::Right}) {
       const Eigen::Isometry3d X = robot_->hand_pose(h);
       const Eigen::Quaterniond q(X.linear());
       json grasps = json::array();

@@ -17,12 +17,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kFramePeriod = 1.0 / 15;
 
-Hand other(Hand h) {
-  return h == Hand::Left ? Hand::Right : Hand::Left;
-}
-
 // The robot self-filter (thesis 4.1.2): inside one of its link primitives, padded.
-bool on_robot(const std::vector<filter::Primitive>& links, const Eigen::Vector3d& p,
+bool on_robot(const std::vector<robot::Primitive>& links, const Eigen::Vector3d& p,
               double padding) {
   for (const auto& prim : links)
     if (prim.contains(p, padding)) return true;
@@ -58,16 +54,16 @@ struct Runner {
       if (p.z() < 0.02) return false;
     return true;
   }
-  bool holding(Hand h) const {
+  bool holding(robot::Hand h) const {
     for (const auto& gr : w.grasps(h))
       if (g().cloth->grasp_status(gr.grasp).active) return true;
     return false;
   }
   // Moves and waits; false (event recorded) if refused or stopped early.
   /// free: a joint-space move (move_hand_free), else the straight line.
-  bool move(Hand h, const Eigen::Isometry3d& X, double duration, const std::string& what,
+  bool move(robot::Hand h, const Eigen::Isometry3d& X, double duration, const std::string& what,
             bool free = false) {
-    const MotionResult r =
+    const robot::MotionResult r =
         free ? w.robot().move_hand_free(h, X, duration) : w.robot().move_hand(h, X, duration);
     if (!r.accepted) {
       t.events.push_back(what + ": refused (" + r.message + ")");
@@ -81,7 +77,7 @@ struct Runner {
     }
     return true;
   }
-  void posture(Hand h, HandPosture p, double wait) {
+  void posture(robot::Hand h, robot::HandPosture p, double wait) {
     w.robot().set_posture(h, p);
     w.step(wait);
   }
@@ -252,7 +248,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   // within its bounds, and not the robot (self-filter: its links' primitives, padded 2 cm).
   std::vector<Eigen::Vector3d> pts;
   const Eigen::Vector2d half = w.scene().table_half_size;
-  const std::vector<filter::Primitive> robot = w.robot().collision_primitives();
+  const std::vector<robot::Primitive> robot = w.robot().collision_primitives();
   for (const auto& p : cap.frame.cloud.xyz()) {
     if (!p.allFinite()) continue;
     const Eigen::Vector3d q = p.cast<double>();
@@ -285,14 +281,14 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     t.events.push_back("initial: " + t.initial.message);
     return finish();
   }
-  const Hand h1 = t.initial.hand, h2 = other(h1);
-  r.posture(h1, HandPosture::PreGrasp, 0.1);
+  const robot::Hand h1 = t.initial.hand, h2 = robot::other(h1);
+  r.posture(h1, robot::HandPosture::PreGrasp, 0.1);
   if (!r.move(h1, t.initial.pre_grasp, 2.0, "pre-grasp") ||
       !r.move(h1, t.initial.grasp, 0.8, "grasp")) {
     t.initial_failure = "unreachable";
     return finish();
   }
-  r.posture(h1, HandPosture::Grasp, 0.3);
+  r.posture(h1, robot::HandPosture::Grasp, 0.3);
   if (!r.holding(h1)) {
     t.initial_failure = "nothing_in_reach";
     return finish();
@@ -300,18 +296,18 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   // Post-grasp: the opening's side faces the camera, turned towards the free hand.
   // The hold position on the holding hand's side (y mirrored for the right hand).
   const Eigen::Vector3d hold(s.hold_position.x(),
-                             (h1 == Hand::Left ? 1.0 : -1.0) * s.hold_position.y(),
+                             (h1 == robot::Hand::Left ? 1.0 : -1.0) * s.hold_position.y(),
                              s.hold_position.z());
   Eigen::Vector3d face = cam_pos - hold;
   face.z() = 0;
-  const double turn = (h2 == Hand::Left ? 1.0 : -1.0) * s.face_turn_deg * kPi / 180;
+  const double turn = (h2 == robot::Hand::Left ? 1.0 : -1.0) * s.face_turn_deg * kPi / 180;
   face = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * face;
   const Eigen::Isometry3d post = detect::post_grasp_pose(t.initial, hold, face);
   if (!r.move(h1, post, 2.5, "post-grasp")) {
     t.initial_failure = "unreachable";
     return finish();
   }
-  r.posture(h1, HandPosture::PostGrasp, s.hold_settle_s);
+  r.posture(h1, robot::HandPosture::PostGrasp, s.hold_settle_s);
   if (!r.holding(h1)) {
     t.initial_failure = "dropped";
     return finish();
@@ -394,19 +390,19 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
       ho.max_depth_m = (cam.X_world_camera().isometry().inverse() * hand).z() + s.depth_window_m;
     if (uv.allFinite()) {
       const int W = cam.intrinsics().width, H = cam.intrinsics().height;
-      detect::PixelBox box{std::clamp(static_cast<int>(uv.x()) - s.roi_half_px, 0, W - 1),
-                           std::clamp(static_cast<int>(uv.y()) - s.roi_half_px / 3, 0, H - 1),
-                           std::clamp(static_cast<int>(uv.x()) + s.roi_half_px, 1, W),
-                           std::clamp(static_cast<int>(uv.y()) + 2 * s.roi_half_px, 1, H)};
+      PixelBox box{std::clamp(static_cast<int>(uv.x()) - s.roi_half_px, 0, W - 1),
+                   std::clamp(static_cast<int>(uv.y()) - s.roi_half_px / 3, 0, H - 1),
+                   std::clamp(static_cast<int>(uv.x()) + s.roi_half_px, 1, W),
+                   std::clamp(static_cast<int>(uv.y()) + 2 * s.roi_half_px, 1, H)};
       if (box.u0 < box.u1 && box.v0 < box.v1) ho.roi = box;
     }
     // Self-filter (thesis 4.1.2): pixels of the robot (inside its padded link primitives, grown
     // by 2 px) are not the garment.
-    const std::vector<filter::Primitive> links = w.robot().collision_primitives();
+    const std::vector<robot::Primitive> links = w.robot().collision_primitives();
     const int W = cam.intrinsics().width, H = cam.intrinsics().height;
     robot_px = BinaryImage(W, H, 0);
-    const detect::PixelBox all{0, 0, W, H};
-    const detect::PixelBox& b = ho.roi ? *ho.roi : all;
+    const PixelBox all{0, 0, W, H};
+    const PixelBox& b = ho.roi ? *ho.roi : all;
     for (int v = b.v0; v < b.v1; ++v)
       for (int u = b.u0; u < b.u1; ++u) {
         const Eigen::Vector3f& p = cap.frame.cloud.xyz(u, v);
@@ -536,7 +532,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   const detect::BoundaryGrasp& bg = t.boundary;
   Eigen::Isometry3d before = bg.pre_grasp;
   before.translation() -= s.boundary_standoff_m * bg.approach;
-  r.posture(h2, HandPosture::PreGrasp, 0.1);
+  r.posture(h2, robot::HandPosture::PreGrasp, 0.1);
   if (!r.move(h2, before, 2.5, "boundary approach", s.free_approach) ||
       !r.move(h2, bg.pre_grasp, 0.8, "boundary pre-grasp") ||
       !r.move(h2, bg.grasp, 1.0, "boundary grasp")) {
@@ -548,7 +544,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
   for (const Eigen::Vector3d& x : r.g().cloth->positions())
     t.grasp_nearest_m =
         std::min(t.grasp_nearest_m, sim::pinch_distance(pinch, w.scene().finger_span, x));
-  r.posture(h2, HandPosture::Grasp, 0.3);
+  r.posture(h2, robot::HandPosture::Grasp, 0.3);
   if (!r.holding(h2)) {
     t.boundary_failure = "missed";
     return finish();
@@ -567,7 +563,7 @@ HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool ke
     t.boundary_failure = "far_from_rim";
     return finish();
   }
-  r.posture(h1, HandPosture::PreGrasp, s.release_s);
+  r.posture(h1, robot::HandPosture::PreGrasp, s.release_s);
   if (!r.holding(h2)) {
     t.boundary_failure = "dropped";
     return finish();

@@ -97,7 +97,7 @@ TEST(InitialGrasp, WidthRuleResolvesTheSignAndPicksTheHand) {
     EXPECT_GT(g.v1.head<2>().dot(dir), 0.999) << deg;
     // o = −v₁: the left hand when o points to the robot's left (+y).
     if (std::abs(dir.y()) > 0.1) {
-      EXPECT_EQ(g.hand, dir.y() < 0 ? Hand::Left : Hand::Right) << deg;
+      EXPECT_EQ(g.hand, dir.y() < 0 ? robot::Hand::Left : robot::Hand::Right) << deg;
     }
     InitialGraspOptions nar;
     nar.opening_end = OpeningEnd::Narrower;
@@ -152,7 +152,7 @@ TEST(BoundaryGrasp, CircleFacingTheCameraLeftAndRight) {
   // The robot looks from −x (its left is +y).
   const Eigen::Vector3d c(0, 0, 0.4), view(1.0, 0, 1.0), robot(-0.6, 0, 0.5);
   const auto rim = circle(c, view - c, 0.5 / (2 * kPi), 100);
-  for (Hand hand : {Hand::Left, Hand::Right}) {
+  for (robot::Hand hand : {robot::Hand::Left, robot::Hand::Right}) {
     BoundaryGraspPlanner planner(hand, robot, view);
     const BoundaryGrasp g = planner.update(rim);
     ASSERT_TRUE(g.found) << g.message;
@@ -162,7 +162,7 @@ TEST(BoundaryGrasp, CircleFacingTheCameraLeftAndRight) {
     // The minimum of E_orient: clockwise seen from the robot, the segment runs up (left hand) /
     // down (right hand), i.e. on the robot's left (+y) for the left hand.
     const Eigen::Vector3d mid = g.pre_grasp_position;
-    if (hand == Hand::Left) {
+    if (hand == robot::Hand::Left) {
       EXPECT_GT(mid.y(), 0.07);
     } else {
       EXPECT_LT(mid.y(), -0.07);
@@ -184,7 +184,7 @@ TEST(BoundaryGrasp, CircleFacingTheCameraLeftAndRight) {
 TEST(BoundaryGrasp, EitherOrderGivesTheSameSegmentAndAVerticalPlaneIsNotLimited) {
   const Eigen::Vector3d c(0, 0, 0.4), view(1.0, 0, 0.4), robot(-0.6, 0, 0.4);
   auto rim = circle(c, {1, 0, 0}, 0.08, 64);
-  BoundaryGraspPlanner p1(Hand::Left, robot, view), p2(Hand::Left, robot, view);
+  BoundaryGraspPlanner p1(robot::Hand::Left, robot, view), p2(robot::Hand::Left, robot, view);
   const BoundaryGrasp a = p1.update(rim);
   std::reverse(rim.begin(), rim.end());
   const BoundaryGrasp b = p2.update(rim);
@@ -211,7 +211,7 @@ TEST(BoundaryGrasp, StabilityTermPrefersThePreviousSegment) {
   }
   BoundaryGraspOptions o;
   o.alpha_orient = 0;
-  BoundaryGraspPlanner planner(Hand::Left, {-1, 0, 0.4}, {1, 0, 0.4}, o);
+  BoundaryGraspPlanner planner(robot::Hand::Left, {-1, 0, 0.4}, {1, 0, 0.4}, o);
   const BoundaryGrasp f1 = planner.update(loop);
   ASSERT_TRUE(f1.found);
   EXPECT_NEAR(f1.segment.E_curv, 1.0, 1e-9);
@@ -233,7 +233,7 @@ TEST(BoundaryGrasp, FeasibilityPassesOverSegmentsInOrderOfE) {
   const Eigen::Vector3d c(0, 0, 0.4), view(1.0, 0, 1.0), robot(-0.6, 0, 0.5);
   const auto rim = circle(c, view - c, 0.5 / (2 * kPi), 100);
   std::vector<std::pair<double, double>> all;  // (E, y)
-  BoundaryGraspPlanner none(Hand::Left, robot, view);
+  BoundaryGraspPlanner none(robot::Hand::Left, robot, view);
   const BoundaryGrasp g0 = none.update(rim, [&](const BoundaryGrasp& g) {
     all.emplace_back(g.segment.E, g.pre_grasp_position.y());
     return false;
@@ -249,7 +249,7 @@ TEST(BoundaryGrasp, FeasibilityPassesOverSegmentsInOrderOfE) {
   ASSERT_NE(first, all.end());
   const double best_right = first->first;
   const int before = static_cast<int>(first - all.begin());
-  BoundaryGraspPlanner planner(Hand::Left, robot, view);
+  BoundaryGraspPlanner planner(robot::Hand::Left, robot, view);
   const BoundaryGrasp g =
       planner.update(rim, [](const BoundaryGrasp& s) { return s.pre_grasp_position.y() < 0; });
   ASSERT_TRUE(g.found) << g.message;
@@ -258,14 +258,14 @@ TEST(BoundaryGrasp, FeasibilityPassesOverSegmentsInOrderOfE) {
   EXPECT_EQ(g.rejected, before);
   EXPECT_GT(g.rejected, 10);
   // Without a test: the unconstrained best, nothing rejected.
-  BoundaryGraspPlanner free(Hand::Left, robot, view);
+  BoundaryGraspPlanner free(robot::Hand::Left, robot, view);
   const BoundaryGrasp f = free.update(rim);
   EXPECT_EQ(f.rejected, 0);
   EXPECT_DOUBLE_EQ(f.segment.E, all.front().first);
 }
 
 TEST(BoundaryGrasp, ShortBoundaryAndBadInput) {
-  BoundaryGraspPlanner planner(Hand::Right, {-1, 0, 0}, {1, 0, 0});
+  BoundaryGraspPlanner planner(robot::Hand::Right, {-1, 0, 0}, {1, 0, 0});
   const BoundaryGrasp g = planner.update(circle({0, 0, 0.3}, {1, 0, 0}, 0.005, 10));
   EXPECT_FALSE(g.found);
   EXPECT_NE(g.message.find("not longer"), std::string::npos);
@@ -273,8 +273,9 @@ TEST(BoundaryGrasp, ShortBoundaryAndBadInput) {
   EXPECT_INVALID(planner.update({{0, 0, 0}, {1, 0, 0}, {0, std::nan(""), 0}}), "point 2");
   BoundaryGraspOptions o;
   o.segment_length_m = -1;
-  EXPECT_INVALID(BoundaryGraspPlanner(Hand::Left, {-1, 0, 0}, {1, 0, 0}, o), "segment length");
+  EXPECT_INVALID(BoundaryGraspPlanner(robot::Hand::Left, {-1, 0, 0}, {1, 0, 0}, o),
+                 "segment length");
   o = {};
   o.max_approach_tilt_deg = 100;
-  EXPECT_INVALID(BoundaryGraspPlanner(Hand::Left, {-1, 0, 0}, {1, 0, 0}, o), "tilt");
+  EXPECT_INVALID(BoundaryGraspPlanner(robot::Hand::Left, {-1, 0, 0}, {1, 0, 0}, o), "tilt");
 }

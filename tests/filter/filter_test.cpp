@@ -4,10 +4,12 @@
 
 #include "filter/listings.hpp"
 #include "hemline/core/synthetic.hpp"
-#include "hemline/filter/robot.hpp"
+#include "hemline/robot/model.hpp"
 #include "test_util.hpp"
 
 namespace hemline::filter {
+
+using namespace hemline::robot;
 
 namespace {
 

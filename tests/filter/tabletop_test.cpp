@@ -9,6 +9,8 @@
 
 namespace hemline::filter {
 
+using namespace hemline::robot;
+
 namespace {
 const char* kExample1 = R"(<pointcloudfilter>
   <primitivegroup id="Tabletop" regex="tabletop"/>

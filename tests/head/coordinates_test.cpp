@@ -27,16 +27,19 @@ TEST(HandPosition, Equation65KnownPoints) {
   const Ellipsoid e = tilted();
   const double d = 0.01;
   auto near = [](const Vec3& x, const Vec3& y) { return (x - y).norm() < 1e-12; };
-  EXPECT_TRUE(near(hand_position(e, 0, 0.3, d, Hand::Right), e.center - (e.b + d) * e.v()));
-  EXPECT_TRUE(near(hand_position(e, kPi, 0.3, d, Hand::Left), e.center + (e.b + d) * e.v()));
-  EXPECT_TRUE(near(hand_position(e, kPi / 2, 0, d, Hand::Right), e.center + (e.a + d) * e.u()));
-  EXPECT_TRUE(near(hand_position(e, kPi / 2, 0, d, Hand::Left), e.center - (e.a + d) * e.u()));
+  EXPECT_TRUE(near(hand_position(e, 0, 0.3, d, robot::Hand::Right), e.center - (e.b + d) * e.v()));
+  EXPECT_TRUE(near(hand_position(e, kPi, 0.3, d, robot::Hand::Left), e.center + (e.b + d) * e.v()));
   EXPECT_TRUE(
-      near(hand_position(e, kPi / 2, kPi / 2, d, Hand::Left), e.center + (e.c + d) * e.w()));
+      near(hand_position(e, kPi / 2, 0, d, robot::Hand::Right), e.center + (e.a + d) * e.u()));
+  EXPECT_TRUE(
+      near(hand_position(e, kPi / 2, 0, d, robot::Hand::Left), e.center - (e.a + d) * e.u()));
+  EXPECT_TRUE(
+      near(hand_position(e, kPi / 2, kPi / 2, d, robot::Hand::Left), e.center + (e.c + d) * e.w()));
   // Every position lies on the ellipsoid with half axes (a + Δ, b + Δ, c + Δ).
   for (double t = 0; t <= kPi; t += 0.1)
     for (double p = 0; p <= kPi / 2; p += 0.1) {
-      const Vec3 q = e.axes.transpose() * (hand_position(e, t, p, d, Hand::Right) - e.center);
+      const Vec3 q =
+          e.axes.transpose() * (hand_position(e, t, p, d, robot::Hand::Right) - e.center);
       const double r = std::pow(q.x() / (e.a + d), 2) + std::pow(q.y() / (e.b + d), 2) +
                        std::pow(q.z() / (e.c + d), 2);
       EXPECT_NEAR(r, 1.0, 1e-12);
@@ -46,7 +49,7 @@ TEST(HandPosition, Equation65KnownPoints) {
 TEST(HandFrame, OrthonormalTangentAndAlongTheGradients) {
   const Ellipsoid e = tilted();
   const double d = 0.01, h = 1e-6;
-  for (const Hand hand : {Hand::Left, Hand::Right})
+  for (const robot::Hand hand : {robot::Hand::Left, robot::Hand::Right})
     for (double t = 0.2; t < kPi; t += 0.3)
       for (double p = 0.1; p < kPi / 2; p += 0.3) {
         const HandFrame f = hand_frame(e, t, p, d, hand);
@@ -85,7 +88,7 @@ TEST(FrameLimit, MinimumHandDistanceAndPullAngles) {
       } else {
         EXPECT_GE(elev, -0.5 - 1e-9);
         // The orientation vector is unchanged in the front half.
-        EXPECT_NEAR((r.o - hand_frame(e, tt, pp, 0.01, Hand::Right).o).norm(), 0, 1e-12);
+        EXPECT_NEAR((r.o - hand_frame(e, tt, pp, 0.01, robot::Hand::Right).o).norm(), 0, 1e-12);
       }
     }
   }
@@ -106,9 +109,9 @@ TEST(HeadPolicyPath, FollowsTheSplineFromBackToFront) {
 
 TEST(HeadCoordinates, BadInputIsNamed) {
   Ellipsoid e = tilted();
-  EXPECT_INVALID(hand_position(e, -0.1, 0, 0.01, Hand::Left), "theta");
-  EXPECT_INVALID(hand_position(e, 1, 2, 0.01, Hand::Left), "phi");
-  EXPECT_INVALID(hand_position(e, 1, 1, -0.01, Hand::Left), "delta");
+  EXPECT_INVALID(hand_position(e, -0.1, 0, 0.01, robot::Hand::Left), "theta");
+  EXPECT_INVALID(hand_position(e, 1, 2, 0.01, robot::Hand::Left), "phi");
+  EXPECT_INVALID(hand_position(e, 1, 1, -0.01, robot::Hand::Left), "delta");
   e.a = 0;
   EXPECT_INVALID(validate(e), "a = 0");
   e = tilted();

@@ -71,26 +71,28 @@ TEST(Workcell, CandySettlesInTheBasket) {
 TEST(Workcell, UnreachableGoalsAreRefusedAndTheArmStaysPut) {
   Workcell w(default_scene(), 0);
   SimRobot& r = w.robot();
-  const JointState before = r.joint_state();
-  const MotionResult m =
-      r.move_hand(Hand::Left, grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0}), 1.0);
+  const robot::JointState before = r.joint_state();
+  const robot::MotionResult m =
+      r.move_hand(robot::Hand::Left, robot::grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0}), 1.0);
   EXPECT_FALSE(m.accepted);
   EXPECT_NE(m.message.find("cannot reach"), std::string::npos) << m.message;
   // reachable() is the same test, and moves nothing.
-  EXPECT_FALSE(r.reachable(Hand::Left, grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0})));
-  const Eigen::Isometry3d near =
-      grasp_pose(r.hand_pose(Hand::Left).translation() + Eigen::Vector3d(0.05, 0, -0.05),
-                 {0, 0, -1}, {1, 0, 0});
-  EXPECT_TRUE(r.reachable(Hand::Left, near));
+  EXPECT_FALSE(
+      r.reachable(robot::Hand::Left, robot::grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0})));
+  const Eigen::Isometry3d near = robot::grasp_pose(
+      r.hand_pose(robot::Hand::Left).translation() + Eigen::Vector3d(0.05, 0, -0.05), {0, 0, -1},
+      {1, 0, 0});
+  EXPECT_TRUE(r.reachable(robot::Hand::Left, near));
   EXPECT_EQ(r.joint_state(), before);
-  EXPECT_FALSE(r.hand_moving(Hand::Left));
+  EXPECT_FALSE(r.hand_moving(robot::Hand::Left));
   w.step(0.2);
   EXPECT_EQ(r.joint_state(), before);
   Eigen::Isometry3d nan_pose = Eigen::Isometry3d::Identity();
   nan_pose.translation().x() = NAN;
-  EXPECT_THROW(r.move_hand(Hand::Left, nan_pose, 1.0), InvalidArgument);
-  EXPECT_THROW(r.reachable(Hand::Left, nan_pose), InvalidArgument);
-  EXPECT_THROW(r.move_hand(Hand::Left, r.hand_pose(Hand::Left), 0.0), InvalidArgument);
+  EXPECT_THROW(r.move_hand(robot::Hand::Left, nan_pose, 1.0), InvalidArgument);
+  EXPECT_THROW(r.reachable(robot::Hand::Left, nan_pose), InvalidArgument);
+  EXPECT_THROW(r.move_hand(robot::Hand::Left, r.hand_pose(robot::Hand::Left), 0.0),
+               InvalidArgument);
   EXPECT_THROW(w.step(-1), InvalidArgument);
   EXPECT_THROW(w.garment("sock"), InvalidArgument);
   EXPECT_THROW(w.garment_point("cap", "neck"), InvalidArgument);
@@ -99,24 +101,25 @@ TEST(Workcell, UnreachableGoalsAreRefusedAndTheArmStaysPut) {
 TEST(Workcell, MotionsAreStraightAndPosturesMoveTheFingers) {
   Workcell w(default_scene(), 0);
   SimRobot& r = w.robot();
-  const Eigen::Vector3d a = r.hand_pose(Hand::Right).translation();
+  const Eigen::Vector3d a = r.hand_pose(robot::Hand::Right).translation();
   const Eigen::Vector3d b = a + Eigen::Vector3d(0.15, 0.05, -0.1);
-  ASSERT_TRUE(r.move_hand(Hand::Right, grasp_pose(b, {0, 0, -1}, {1, 0, 0}), 1.0).accepted);
+  ASSERT_TRUE(
+      r.move_hand(robot::Hand::Right, robot::grasp_pose(b, {0, 0, -1}, {1, 0, 0}), 1.0).accepted);
   double off_line = 0;
-  while (r.hand_moving(Hand::Right)) {
+  while (r.hand_moving(robot::Hand::Right)) {
     w.step(1.0 / 60);
-    const Eigen::Vector3d p = r.hand_pose(Hand::Right).translation();
+    const Eigen::Vector3d p = r.hand_pose(robot::Hand::Right).translation();
     const Eigen::Vector3d d = (b - a).normalized();
     off_line = std::max(off_line, (p - a - (p - a).dot(d) * d).norm());
   }
   EXPECT_LT(off_line, 1e-3);
-  EXPECT_LT((r.hand_pose(Hand::Right).translation() - b).norm(), 1e-3);
-  EXPECT_TRUE(r.motion_error(Hand::Right).empty());
+  EXPECT_LT((r.hand_pose(robot::Hand::Right).translation() - b).norm(), 1e-3);
+  EXPECT_TRUE(r.motion_error(robot::Hand::Right).empty());
   // Postures: the ring finger is curled in pre-grasp and stretched in post-grasp.
   const std::string rf = "rh_rf_j2";
-  r.set_posture(Hand::Right, HandPosture::PreGrasp);
+  r.set_posture(robot::Hand::Right, robot::HandPosture::PreGrasp);
   const double curled = r.joint_state().at(rf);
-  r.set_posture(Hand::Right, HandPosture::PostGrasp);
+  r.set_posture(robot::Hand::Right, robot::HandPosture::PostGrasp);
   EXPECT_GT(curled, r.joint_state().at(rf) + 0.5);
   // Every joint stays within its limits.
   for (const auto& j : r.model().joints()) {
@@ -128,18 +131,19 @@ TEST(Workcell, MotionsAreStraightAndPosturesMoveTheFingers) {
 TEST(Workcell, FreeMovesInterpolateTheJointsToAnIkSolution) {
   Workcell w(default_scene(), 0);
   SimRobot& r = w.robot();
-  const JointState q0 = r.joint_state();
-  const Eigen::Isometry3d goal =
-      grasp_pose(r.hand_pose(Hand::Left).translation() + Eigen::Vector3d(0.2, -0.1, -0.1),
-                 {0, 0, -1}, {0, 1, 0});
-  ASSERT_TRUE(r.move_hand_free(Hand::Left, goal, 1.0).accepted);
+  const robot::JointState q0 = r.joint_state();
+  const Eigen::Isometry3d goal = robot::grasp_pose(
+      r.hand_pose(robot::Hand::Left).translation() + Eigen::Vector3d(0.2, -0.1, -0.1), {0, 0, -1},
+      {0, 1, 0});
+  ASSERT_TRUE(r.move_hand_free(robot::Hand::Left, goal, 1.0).accepted);
   w.step(0.5);  // half way in time = half way in every joint (smoothstep(½) = ½)
-  const JointState mid = r.joint_state();
+  const robot::JointState mid = r.joint_state();
   w.settle_motions();
-  const JointState q1 = r.joint_state();
-  EXPECT_TRUE(r.motion_error(Hand::Left).empty());
-  EXPECT_LT((r.hand_pose(Hand::Left).translation() - goal.translation()).norm(), 1e-3);
-  EXPECT_LT(Eigen::AngleAxisd(r.hand_pose(Hand::Left).linear().transpose() * goal.linear()).angle(),
+  const robot::JointState q1 = r.joint_state();
+  EXPECT_TRUE(r.motion_error(robot::Hand::Left).empty());
+  EXPECT_LT((r.hand_pose(robot::Hand::Left).translation() - goal.translation()).norm(), 1e-3);
+  EXPECT_LT(Eigen::AngleAxisd(r.hand_pose(robot::Hand::Left).linear().transpose() * goal.linear())
+                .angle(),
             1e-2);
   int moved = 0;
   for (const auto& [name, a] : q0) {
@@ -149,10 +153,11 @@ TEST(Workcell, FreeMovesInterpolateTheJointsToAnIkSolution) {
   }
   EXPECT_GE(moved, 3);
   // Refused like move_hand: unreachable, non-finite, non-positive duration.
-  EXPECT_FALSE(
-      r.move_hand_free(Hand::Left, grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0}), 1.0).accepted);
+  EXPECT_FALSE(r.move_hand_free(robot::Hand::Left,
+                                robot::grasp_pose({2.0, 0, 0}, {0, 0, -1}, {1, 0, 0}), 1.0)
+                   .accepted);
   EXPECT_EQ(r.joint_state(), q1);
-  EXPECT_THROW(r.move_hand_free(Hand::Left, goal, 0.0), InvalidArgument);
+  EXPECT_THROW(r.move_hand_free(robot::Hand::Left, goal, 0.0), InvalidArgument);
 }
 
 // robot.cloth_contact: the named primitives push the cloth out of their volume; other links
@@ -165,14 +170,14 @@ TEST(Workcell, ContactLinksPushTheClothAside) {
     w.step(1.0);  // the cap settles
     const Eigen::Vector3d c = w.garment_point(w.garments().front().name);
     SimRobot& r = w.robot();
-    r.set_posture(Hand::Right, HandPosture::PostGrasp);  // fingers stretched
-    EXPECT_TRUE(
-        r.move_hand(Hand::Right, grasp_pose({c.x(), c.y(), 0.12}, {0, 0, -1}, {1, 0, 0}), 0.5)
-            .accepted);
+    r.set_posture(robot::Hand::Right, robot::HandPosture::PostGrasp);  // fingers stretched
+    EXPECT_TRUE(r.move_hand(robot::Hand::Right,
+                            robot::grasp_pose({c.x(), c.y(), 0.12}, {0, 0, -1}, {1, 0, 0}), 0.5)
+                    .accepted);
     w.settle_motions();
-    EXPECT_TRUE(
-        r.move_hand(Hand::Right, grasp_pose({c.x(), c.y(), 0.015}, {0, 0, -1}, {1, 0, 0}), 1.0)
-            .accepted);
+    EXPECT_TRUE(r.move_hand(robot::Hand::Right,
+                            robot::grasp_pose({c.x(), c.y(), 0.015}, {0, 0, -1}, {1, 0, 0}), 1.0)
+                    .accepted);
     w.settle_motions();
     w.step(0.1);
     double depth = 0;  // deepest penetration of a particle into a hand primitive (m)
@@ -211,8 +216,8 @@ TEST(Workcell, RecordsTheKnitCapPickupAndLoadsItBack) {
   // The cap hangs from the left hand: its rim is lifted, the grasp holds.
   const Eigen::Vector3d rim = w.garment_point("cap", "rim");
   EXPECT_GT(rim.z(), 0.25);
-  ASSERT_FALSE(w.grasps(Hand::Left).empty());
-  EXPECT_TRUE(w.garments()[0].cloth->grasp_status(w.grasps(Hand::Left)[0].grasp).active);
+  ASSERT_FALSE(w.grasps(robot::Hand::Left).empty());
+  EXPECT_TRUE(w.garments()[0].cloth->grasp_status(w.grasps(robot::Hand::Left)[0].grasp).active);
 
   const io::SequenceReader seq(dir);
   ASSERT_EQ(static_cast<int>(seq.size()), r.frames);

@@ -209,7 +209,7 @@ TEST(HeldTrial, SettingsJsonHoldsEachSetting) {
       {[](auto& s) { s.held.depth_radius = 6; }, "/held/depth_radius"},
       {[](auto& s) { s.held.edges.threshold = 0.7; }, "/held/edges/threshold"},
       {[](auto& s) {
-         s.held.roi = detect::PixelBox{1, 2, 3, 4};
+         s.held.roi = PixelBox{1, 2, 3, 4};
        },
        "/held/roi"},
       {[](auto& s) { s.held.corners.sigma = 2; }, "/held/corners/sigma"},
@@ -267,7 +267,9 @@ TEST(HeldTrial, ApproachTowardsTheRobotIsReachableOnlyOverTheRearHalf) {
   const sim::SceneDescription sc = sim::default_scene();
   auto reach = [&](double x) {
     auto r = sim::SimRobot::from_urdf_file(sim::default_urdf(), sc.robot_base, sc.robot_joints);
-    return r.place_hand(Hand::Left, grasp_pose({x, 0.05, 0.3}, {-1, 0, 0}, {0, 0, -1})).reached;
+    return r
+        .place_hand(robot::Hand::Left, robot::grasp_pose({x, 0.05, 0.3}, {-1, 0, 0}, {0, 0, -1}))
+        .reached;
   };
   EXPECT_TRUE(reach(-0.1));
   EXPECT_TRUE(reach(0.0));

@@ -77,4 +77,10 @@ using LabelImage = Image<std::uint32_t>;
 /// Binary mask: 0 = off, 1 = on.
 using BinaryImage = Image<std::uint8_t>;
 
+/// A rectangle of pixels [u0, u1) × [v0, v1) (e.g. a region of interest).
+struct PixelBox {
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+  bool empty() const { return u0 >= u1 || v0 >= v1; }
+};
+
 }  // namespace hemline

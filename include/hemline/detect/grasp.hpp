@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "hemline/core/robot.hpp"
+#include "hemline/robot/robot.hpp"
 #include "hemline/vision/plane.hpp"
 
 namespace hemline::detect {
@@ -64,7 +64,7 @@ struct InitialGrasp {
   double lambda1 = 0, lambda2 = 0;
   bool flipped = false;  ///< v₁ was reversed from the PCA's sign by the opening-end rule
   double width_v1_end = 0, width_other_end = 0;  ///< widths (m) of the two ends (after flip)
-  Hand hand = Hand::Left;
+  robot::Hand hand = robot::Hand::Left;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< Q
   Eigen::Vector3d approach = Eigen::Vector3d::Zero(), orientation = Eigen::Vector3d::Zero();
   Eigen::Isometry3d pre_grasp = Eigen::Isometry3d::Identity(),
@@ -106,7 +106,7 @@ struct BoundarySegment {
 struct BoundaryGrasp {
   bool found = false;
   std::string message;
-  Hand hand = Hand::Left;
+  robot::Hand hand = robot::Hand::Left;
   /// The boundary as used: clockwise seen from the robot point, closed implicitly.
   std::vector<Eigen::Vector3d> boundary;
   BoundarySegment segment;
@@ -133,7 +133,7 @@ class BoundaryGraspPlanner {
  public:
   /// `robot_point`: where the robot looks from (e.g. between its shoulders); `camera_point`:
   /// the camera's position. @throws InvalidArgument for bad options or non-finite points.
-  BoundaryGraspPlanner(Hand hand, const Eigen::Vector3d& robot_point,
+  BoundaryGraspPlanner(robot::Hand hand, const Eigen::Vector3d& robot_point,
                        const Eigen::Vector3d& camera_point,
                        const BoundaryGraspOptions& options = {});
   /// One frame's boundary (world, either orientation; made clockwise as seen from the robot
@@ -150,7 +150,7 @@ class BoundaryGraspPlanner {
   }
 
  private:
-  Hand hand_;
+  robot::Hand hand_;
   Eigen::Vector3d robot_, camera_;
   BoundaryGraspOptions options_;
   std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> previous_;

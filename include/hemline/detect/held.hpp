@@ -17,10 +17,6 @@
 
 namespace hemline::detect {
 
-struct PixelBox {
-  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;  ///< [u0, u1) × [v0, v1)
-};
-
 struct HeldOptions {
   vision::DepthEdgeOptions edges;
   /// More edge settings whose cycles are candidates too (each its own edge map, skeleton graph

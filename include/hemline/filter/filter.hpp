@@ -20,7 +20,7 @@
 #include "hemline/core/cloud.hpp"
 #include "hemline/core/image.hpp"
 #include "hemline/filter/config.hpp"
-#include "hemline/filter/primitive.hpp"
+#include "hemline/robot/primitive.hpp"
 
 namespace hemline::filter {
 
@@ -34,7 +34,8 @@ struct GroupAssignment {
 /// Matches every primitive's description against the group regexes (whole-string match).
 /// @throws InvalidArgument if a primitive matches two groups (naming it and both groups) or a
 /// primitive is invalid.
-GroupAssignment assign_groups(const FilterConfig& config, std::span<const Primitive> primitives);
+GroupAssignment assign_groups(const FilterConfig& config,
+                              std::span<const robot::Primitive> primitives);
 
 struct ActionCount {
   std::string action;      ///< element name, e.g. "remove"
@@ -60,13 +61,13 @@ struct FilterOptions {
 /// input cloud, written by <filterdepthimg>. @throws InvalidArgument for an empty cloud,
 /// inconsistent channels, a depth image of another size (or missing when <filterdepthimg> is
 /// used), invalid primitives or overlapping groups — before anything is changed.
-FilterResult apply_filter(const FilterConfig& config, std::span<const Primitive> primitives,
+FilterResult apply_filter(const FilterConfig& config, std::span<const robot::Primitive> primitives,
                           OrganizedCloud& cloud, DepthImage* depth = nullptr,
                           const FilterOptions& options = {});
 
 /// The serial brute-force implementation (same contract and results).
 FilterResult apply_filter_reference(const FilterConfig& config,
-                                    std::span<const Primitive> primitives, OrganizedCloud& cloud,
-                                    DepthImage* depth = nullptr);
+                                    std::span<const robot::Primitive> primitives,
+                                    OrganizedCloud& cloud, DepthImage* depth = nullptr);
 
 }  // namespace hemline::filter

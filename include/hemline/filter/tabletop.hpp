@@ -3,7 +3,7 @@
 #pragma once
 
 #include "hemline/core/cloud.hpp"
-#include "hemline/filter/primitive.hpp"
+#include "hemline/robot/primitive.hpp"
 #include "hemline/vision/plane.hpp"
 
 namespace hemline::filter {
@@ -19,8 +19,8 @@ struct TabletopOptions {
 struct Tabletop {
   bool found = false;
   vision::PlaneFit fit;
-  Primitive tabletop;   ///< description "tabletop"
-  Primitive workspace;  ///< description "workspace"
+  robot::Primitive tabletop;   ///< description "tabletop"
+  robot::Primitive workspace;  ///< description "workspace"
 };
 
 /// Fits the dominant plane (normal oriented towards `up`, e.g. the camera direction), takes the

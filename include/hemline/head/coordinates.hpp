@@ -5,12 +5,14 @@
 // v (back → front: the face is at +v), w (up) with half lengths a, b, c (metres). θ ∈ [0, π] is the
 // angle between −v and the hand position (0 = back pole, π = front pole); φ ∈ [0, π/2] the azimuth
 // from the lateral axis towards the top; Δ ≥ 0 the distance of the finger tips from the surface
-// (fixed to 1 cm in the thesis). The two hands are mirror images across the vw-plane: Hand::Right
-// takes the + of eq. 6.5 (side +u), Hand::Left the −.
+// (fixed to 1 cm in the thesis). The two hands are mirror images across the vw-plane:
+// robot::Hand::Right takes the + of eq. 6.5 (side +u), robot::Hand::Left the −.
 #pragma once
 
 #include <Eigen/Core>
 #include <functional>
+
+#include "hemline/robot/robot.hpp"
 
 namespace hemline::head {
 
@@ -29,8 +31,6 @@ struct Ellipsoid {
 ///   right-handed (within 1e-9), or the centre is not finite.
 void validate(const Ellipsoid& e);
 
-enum class Hand { Left, Right };
-
 /// The hand frame of eqs. 6.6–6.7: position Q, orientation vector o, pull vector p (along the
 /// meridian, towards the front), n = o × p. o and p are orthonormalised by rotating them by equal
 /// and opposite angles about n.
@@ -40,9 +40,9 @@ struct HandFrame {
 
 /// Eq. 6.5 without any limit.
 /// @throws InvalidArgument if θ ∉ [0, π], φ ∉ [0, π/2], Δ < 0 or a value is not finite.
-Vec3 hand_position(const Ellipsoid& e, double theta, double phi, double delta, Hand hand);
+Vec3 hand_position(const Ellipsoid& e, double theta, double phi, double delta, robot::Hand hand);
 /// Eqs. 6.5–6.7 (at the poles, where ∇_φ Q vanishes, the limit direction is used).
-HandFrame hand_frame(const Ellipsoid& e, double theta, double phi, double delta, Hand hand);
+HandFrame hand_frame(const Ellipsoid& e, double theta, double phi, double delta, robot::Hand hand);
 
 /// A replaceable constraint on a pair of hand frames (left, right) at (θ, φ): the thesis's
 /// workspace-limit handling whose details are "out of the scope of this thesis".

@@ -1,4 +1,5 @@
-// The simulated robot: the bimanual URDF (data/robot/bimanual.urdf, shared with the filter's
+// The simulated robot's arms and hands (the kinematics; sim::CellRobot is the robot::Robot a task
+// drives): the bimanual URDF (data/robot/bimanual.urdf, shared with the filter's
 // self-filter) driven to commanded hand poses by inverse kinematics within the joint limits.
 // Motions follow a straight line in Cartesian space (smoothstep in time), solved by IK every
 // control step from the previous joint positions; a goal the arm cannot reach is refused before
@@ -11,8 +12,8 @@
 #include <filesystem>
 #include <string>
 
-#include "hemline/core/robot.hpp"
-#include "hemline/filter/robot.hpp"
+#include "hemline/robot/model.hpp"
+#include "hemline/robot/robot.hpp"
 
 namespace hemline::sim {
 
@@ -24,45 +25,45 @@ struct PostureTable {
   std::array<double, 5> post_grasp{0.55, 0.50, 0.50, 0.0, 0.0};
 };
 
-class SimRobot final : public Robot {
+class SimRobot final {
  public:
   /// `urdf` with "<p>h_tool" links for p = l (left), r (right) and the finger joints
   /// "<p>h_{th,ff,mf,rf,lf}_j<k>". The arms start at the joint positions `start` (missing joints
   /// at 0 clamped into their limits). @throws InvalidArgument for a URDF without those links or
   /// invalid start positions.
-  SimRobot(filter::RobotModel model, const Eigen::Isometry3d& X_world_base,
-           const JointState& start = {});
+  SimRobot(robot::RobotModel model, const Eigen::Isometry3d& X_world_base,
+           const robot::JointState& start = {});
   static SimRobot from_urdf_file(const std::filesystem::path& urdf,
                                  const Eigen::Isometry3d& X_world_base,
-                                 const JointState& start = {});
+                                 const robot::JointState& start = {});
 
-  MotionResult move_hand(Hand hand, const Eigen::Isometry3d& X_world_hand,
-                         double duration_s) override;
-  MotionResult move_hand_free(Hand hand, const Eigen::Isometry3d& X_world_hand,
-                              double duration_s) override;
-  bool hand_moving(Hand hand) const override;
-  std::string motion_error(Hand hand) const override;
-  void set_posture(Hand hand, HandPosture posture) override;
-  HandPosture posture(Hand hand) const override;
-  Eigen::Isometry3d hand_pose(Hand hand) const override;
-  JointState joint_state() const override { return q_; }
+  robot::MotionResult move_hand(robot::Hand hand, const Eigen::Isometry3d& X_world_hand,
+                                double duration_s);
+  robot::MotionResult move_hand_free(robot::Hand hand, const Eigen::Isometry3d& X_world_hand,
+                                     double duration_s);
+  bool hand_moving(robot::Hand hand) const;
+  std::string motion_error(robot::Hand hand) const;
+  void set_posture(robot::Hand hand, robot::HandPosture posture);
+  robot::HandPosture posture(robot::Hand hand) const;
+  Eigen::Isometry3d hand_pose(robot::Hand hand) const;
+  robot::JointState joint_state() const { return q_; }
 
   /// Advances the motions by dt seconds. @throws InvalidArgument if dt ≤ 0 or not finite.
   void advance(double dt);
   /// Puts the arm at `q` at once (e.g. a home posture; limits checked).
-  void set_joint_state(const JointState& q);
+  void set_joint_state(const robot::JointState& q);
   /// Moves the arm to a hand pose at once (IK with restarts). Returns the IK outcome; on failure
   /// the arm stays.
-  filter::IkResult place_hand(Hand hand, const Eigen::Isometry3d& X_world_hand);
+  robot::IkResult place_hand(robot::Hand hand, const Eigen::Isometry3d& X_world_hand);
   /// Whether inverse kinematics from the current joint state reaches the hand pose within the
   /// joint limits (the test move_hand() makes before it accepts a goal); nothing moves.
-  bool reachable(Hand hand, const Eigen::Isometry3d& X_world_hand) const;
+  bool reachable(robot::Hand hand, const Eigen::Isometry3d& X_world_hand) const;
 
-  const filter::RobotModel& model() const { return model_; }
+  const robot::RobotModel& model() const { return model_; }
   const Eigen::Isometry3d& base() const { return base_; }
-  std::string tool_link(Hand hand) const;
+  std::string tool_link(robot::Hand hand) const;
   /// Collision primitives of all links at the current joint state (for rendering and the filter).
-  std::vector<filter::Primitive> collision_primitives() const;
+  std::vector<robot::Primitive> collision_primitives() const;
   PostureTable& postures() { return postures_; }
 
  private:
@@ -70,19 +71,20 @@ class SimRobot final : public Robot {
     bool active = false;
     bool joint_space = false;  ///< move_hand_free: q_from → q_to; else the straight line
     Eigen::Isometry3d from, to;
-    JointState q_from, q_to;
+    robot::JointState q_from, q_to;
     double duration = 0, elapsed = 0;
     std::string error;
   };
-  void apply_posture(Hand hand);
+  void apply_posture(robot::Hand hand);
   /// move_hand / move_hand_free: checks, the goal's IK, the motion record.
-  MotionResult start_motion(Hand hand, const Eigen::Isometry3d& X, double duration_s,
-                            bool joint_space, const char* who);
-  filter::RobotModel model_;
+  robot::MotionResult start_motion(robot::Hand hand, const Eigen::Isometry3d& X, double duration_s,
+                                   bool joint_space, const char* who);
+  robot::RobotModel model_;
   Eigen::Isometry3d base_;
-  JointState q_;
+  robot::JointState q_;
   std::array<Motion, 2> motion_;
-  std::array<HandPosture, 2> posture_{HandPosture::PreGrasp, HandPosture::PreGrasp};
+  std::array<robot::HandPosture, 2> posture_{robot::HandPosture::PreGrasp,
+                                             robot::HandPosture::PreGrasp};
   PostureTable postures_;
 };
 

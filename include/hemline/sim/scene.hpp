@@ -36,7 +36,7 @@
 #include <string>
 #include <vector>
 
-#include "hemline/core/robot.hpp"
+#include "hemline/robot/robot.hpp"
 #include "hemline/sim/cloth.hpp"
 #include "hemline/sim/colliders.hpp"
 #include "hemline/sim/garment.hpp"
@@ -81,7 +81,7 @@ struct SceneDescription {
   bool robot = true;
   std::filesystem::path urdf;  ///< empty: the project's data/robot/bimanual.urdf
   Eigen::Isometry3d robot_base{Eigen::Translation3d(-0.62, 0, -0.2)};  ///< behind the table
-  JointState robot_joints;
+  robot::JointState robot_joints;
   double grip_force = 10.0;    ///< N per hand
   double grasp_reach = 0.015;  ///< m
   /// true: a closing hand takes only the cloth layer its pinch touches (Cloth::

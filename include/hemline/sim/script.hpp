@@ -31,13 +31,13 @@ namespace hemline::sim {
 struct ScriptAction {
   enum class Kind { Wait, Move, Posture };
   Kind kind = Kind::Wait;
-  Hand hand = Hand::Left;
+  robot::Hand hand = robot::Hand::Left;
   double duration = 0;
   std::optional<Eigen::Vector3d> position;
   std::string garment, opening;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach{0, 0, -1}, orientation{1, 0, 0};
-  HandPosture posture = HandPosture::PreGrasp;
+  robot::HandPosture posture = robot::HandPosture::PreGrasp;
 };
 
 struct Script {
@@ -54,7 +54,8 @@ Script parse_script(const std::string& json_text, const std::string& source);
 Script read_script(const std::filesystem::path& path);
 /// One hand picks the knit cap up by its rim (thesis 4.3.1): pre-grasp 5 cm above the rim's
 /// middle, grasp, lift 35 cm, post-grasp posture, hold.
-Script default_pickup_script(const std::string& garment = "cap", Hand hand = Hand::Left);
+Script default_pickup_script(const std::string& garment = "cap",
+                             robot::Hand hand = robot::Hand::Left);
 
 struct RecordOptions {
   std::uint64_t seed = 0;  ///< noise seed of frame k: splitmix(seed, k)

@@ -36,7 +36,7 @@ struct GarmentState {
 
 /// A robot collision primitive as a shape (the robot's render mesh, its cloth colliders);
 /// nullopt for half-spaces (no surface).
-std::optional<Shape> primitive_shape(const filter::Primitive& p);
+std::optional<Shape> primitive_shape(const robot::Primitive& p);
 
 class Workcell {
  public:
@@ -71,7 +71,7 @@ class Workcell {
   struct HeldGrasp {
     int garment = -1, grasp = -1;
   };
-  const std::vector<HeldGrasp>& grasps(Hand hand) const;
+  const std::vector<HeldGrasp>& grasps(robot::Hand hand) const;
 
   /// Everything the camera can see, posed now.
   RenderScene render_scene() const;

@@ -1,4 +1,4 @@
-#include "hemline/filter/robot.hpp"
+#include "hemline/robot/model.hpp"
 
 #include <urdf_parser/urdf_parser.h>
 #include <kdl/chain.hpp>
@@ -22,7 +22,7 @@
 #include "hemline/io/obj.hpp"
 #include "hemline/io/ply.hpp"
 
-namespace hemline::filter {
+namespace hemline::robot {
 
 namespace {
 
@@ -268,14 +268,14 @@ std::size_t RobotModel::collision_count() const {
   return impl_->collisions.size();
 }
 
-JointPositions RobotModel::zero_positions() const {
-  JointPositions q;
+JointState RobotModel::zero_positions() const {
+  JointState q;
   for (const auto& j : impl_->joints) q[j.name] = std::clamp(0.0, j.lower, j.upper);
   return q;
 }
 
 std::map<std::string, Eigen::Isometry3d> RobotModel::link_poses(
-    const JointPositions& q, const Eigen::Isometry3d& X_world_root) const {
+    const JointState& q, const Eigen::Isometry3d& X_world_root) const {
   const Impl& I = *impl_;
   std::string allowed;
   for (const auto& j : I.joints) allowed += (allowed.empty() ? "" : ", ") + j.name;
@@ -314,7 +314,7 @@ std::map<std::string, Eigen::Isometry3d> RobotModel::link_poses(
 }
 
 std::vector<Primitive> RobotModel::collision_primitives(
-    const JointPositions& q, const Eigen::Isometry3d& X_world_root) const {
+    const JointState& q, const Eigen::Isometry3d& X_world_root) const {
   const auto poses = link_poses(q, X_world_root);
   std::vector<Primitive> out;
   out.reserve(impl_->collisions.size());
@@ -345,14 +345,14 @@ std::vector<std::string> RobotModel::chain_joints(const std::string& link) const
   return out;
 }
 
-Eigen::Isometry3d RobotModel::link_pose(const JointPositions& q, const std::string& link,
+Eigen::Isometry3d RobotModel::link_pose(const JointState& q, const std::string& link,
                                         const Eigen::Isometry3d& X_world_root) const {
   chain_joints(link);  // checks the link
   return link_poses(q, X_world_root).at(link);
 }
 
 IkResult RobotModel::solve_ik(const std::string& link, const Eigen::Isometry3d& X_world_link,
-                              const JointPositions& seed, const IkOptions& opt,
+                              const JointState& seed, const IkOptions& opt,
                               const Eigen::Isometry3d& X_world_root) const {
   const Impl& I = *impl_;
   opt.validate(I.source + ": solve_ik");
@@ -463,7 +463,7 @@ IkResult RobotModel::solve_ik(const std::string& link, const Eigen::Isometry3d& 
   return best;
 }
 
-JointPositions read_joint_positions(const std::filesystem::path& path, const RobotModel& model) {
+JointState read_joint_positions(const std::filesystem::path& path, const RobotModel& model) {
   std::ifstream in(path, std::ios::binary);
   require(in.good(), path.string(), ": cannot open for reading");
   nlohmann::json j;
@@ -478,7 +478,7 @@ JointPositions read_joint_positions(const std::filesystem::path& path, const Rob
             "'; allowed: joints, default_position");
   require(j.contains("joints") && j.at("joints").is_object(), path.string(),
           ": 'joints' must be an object");
-  JointPositions q;
+  JointState q;
   for (const auto& [k, v] : j.at("joints").items()) {
     require(v.is_number(), path.string(), ": joint '", k, "' must be a number");
     q[k] = v.get<double>();
@@ -493,4 +493,4 @@ JointPositions read_joint_positions(const std::filesystem::path& path, const Rob
   return q;
 }
 
-}  // namespace hemline::filter
+}  // namespace hemline::robot

@@ -1,6 +1,7 @@
-// Robot self-filtering (thesis 4.1.2): a URDF and joint positions give one primitive per collision
-// geometry of every link (box, cylinder, sphere, capsule; a mesh by its oriented bounding box),
-// placed by forward kinematics (urdfdom + orocos-kdl).
+// The robot's kinematic model from its URDF (urdfdom + orocos-kdl): forward kinematics (link
+// poses), one collision primitive per collision geometry of every link (box, cylinder, sphere,
+// capsule; a mesh by its oriented bounding box) — what the semantic self-filter (thesis 4.1.2) and
+// the workcell's robot use — and inverse kinematics within the joint limits.
 //
 // Primitive descriptions are the collision elements' names, or "<link>_c<k>" for unnamed ones.
 // URDF has no capsule; hemline accepts <capsule radius= length=> (length of the cylindrical part,
@@ -17,11 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "hemline/filter/primitive.hpp"
+#include "hemline/robot/primitive.hpp"
+#include "hemline/robot/robot.hpp"
 
-namespace hemline::filter {
-
-using JointPositions = std::map<std::string, double>;
+namespace hemline::robot {
 
 struct JointInfo {
   std::string name;
@@ -41,7 +41,7 @@ struct IkOptions {
 
 struct IkResult {
   bool reached = false;       ///< both errors within tolerance
-  JointPositions q;           ///< the seed with the chain's joints replaced (the best found)
+  JointState q;               ///< the seed with the chain's joints replaced (the best found)
   double position_error = 0;  ///< m
   double angle_error = 0;     ///< rad
   int iterations = 0;         ///< over all attempts
@@ -70,21 +70,21 @@ class RobotModel {
   /// ones), lacks a movable joint (all must be given), or holds a value outside the joint's
   /// limits or a non-finite value.
   std::map<std::string, Eigen::Isometry3d> link_poses(
-      const JointPositions& q,
+      const JointState& q,
       const Eigen::Isometry3d& X_world_root = Eigen::Isometry3d::Identity()) const;
   /// One primitive per collision geometry, posed in the world.
   std::vector<Primitive> collision_primitives(
-      const JointPositions& q,
+      const JointState& q,
       const Eigen::Isometry3d& X_world_root = Eigen::Isometry3d::Identity()) const;
   /// All movable joints at 0 (clamped into their limits).
-  JointPositions zero_positions() const;
+  JointState zero_positions() const;
 
   /// The movable joints on the path from the root to `link`, root first.
   /// @throws InvalidArgument for an unknown link (listing the links).
   std::vector<std::string> chain_joints(const std::string& link) const;
   /// One link's pose in the world (same checks as link_poses).
   Eigen::Isometry3d link_pose(
-      const JointPositions& q, const std::string& link,
+      const JointState& q, const std::string& link,
       const Eigen::Isometry3d& X_world_root = Eigen::Isometry3d::Identity()) const;
   /// Joint positions that put `link` at `X_world_link`, moving only the joints of its chain and
   /// staying within their limits: Levenberg–Marquardt damped least squares on the 6-D pose error
@@ -94,7 +94,7 @@ class RobotModel {
   /// @throws InvalidArgument for an unknown link, a non-finite or non-rigid target, or an invalid
   ///   seed (as link_poses).
   IkResult solve_ik(const std::string& link, const Eigen::Isometry3d& X_world_link,
-                    const JointPositions& seed, const IkOptions& options = {},
+                    const JointState& seed, const IkOptions& options = {},
                     const Eigen::Isometry3d& X_world_root = Eigen::Isometry3d::Identity()) const;
 
  private:
@@ -106,6 +106,6 @@ class RobotModel {
 /// Reads joint positions from JSON: {"joints": {"la_j1": 0.1, ...}} with an optional
 /// "default_position": value applied to every joint of `model` not listed (without it, every
 /// movable joint must be listed). @throws InvalidArgument for malformed JSON or unknown keys.
-JointPositions read_joint_positions(const std::filesystem::path& path, const RobotModel& model);
+JointState read_joint_positions(const std::filesystem::path& path, const RobotModel& model);
 
-}  // namespace hemline::filter
+}  // namespace hemline::robot

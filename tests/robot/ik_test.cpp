@@ -3,14 +3,14 @@
 #include <random>
 
 #include "hemline/core/error.hpp"
-#include "hemline/filter/robot.hpp"
+#include "hemline/robot/model.hpp"
 
 using namespace hemline;
-using namespace hemline::filter;
+using namespace hemline::robot;
 
 namespace {
 
-const RobotModel& robot() {
+const RobotModel& bimanual() {
   static const RobotModel m =
       RobotModel::from_urdf_file(std::string(HEMLINE_SOURCE_DIR) + "/data/robot/bimanual.urdf");
   return m;
@@ -23,25 +23,25 @@ double angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 }  // namespace
 
 TEST(InverseKinematics, ChainsOfTheBimanualRobot) {
-  const auto left = robot().chain_joints("lh_tool");
+  const auto left = bimanual().chain_joints("lh_tool");
   ASSERT_EQ(left.size(), 7U);
   EXPECT_EQ(left.front(), "la_j1");
   EXPECT_EQ(left.back(), "la_j7");
-  EXPECT_EQ(robot().chain_joints("rh_tool").front(), "ra_j1");
-  EXPECT_THROW(robot().chain_joints("nose"), InvalidArgument);
+  EXPECT_EQ(bimanual().chain_joints("rh_tool").front(), "ra_j1");
+  EXPECT_THROW(bimanual().chain_joints("nose"), InvalidArgument);
 }
 
 // The acceptance: ≥ 95 % of random reachable hand poses (forward kinematics of random
 // joint positions within the limits) are reached within 1 mm / 1°, from the zero posture, and
 // every solution respects the limits.
 TEST(InverseKinematics, ReachesRandomReachablePoses) {
-  const RobotModel& m = robot();
+  const RobotModel& m = bimanual();
   std::mt19937_64 rng(42);
   const Eigen::Isometry3d base(Eigen::Translation3d(-0.4, 0, -0.3));
   int reached = 0, total = 0;
   for (const char* tip : {"lh_tool", "rh_tool"}) {
     for (int trial = 0; trial < 100; ++trial) {
-      JointPositions q = m.zero_positions();
+      JointState q = m.zero_positions();
       for (const auto& j : m.joints())
         q[j.name] = std::uniform_real_distribution<double>(j.lower, j.upper)(rng);
       const Eigen::Isometry3d target = m.link_pose(q, tip, base);
@@ -67,7 +67,7 @@ TEST(InverseKinematics, ReachesRandomReachablePoses) {
 }
 
 TEST(InverseKinematics, UnreachableIsAResultNotAnError) {
-  const RobotModel& m = robot();
+  const RobotModel& m = bimanual();
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
   far.translation() = Eigen::Vector3d(3, 0, 0);
   IkOptions o;
@@ -85,6 +85,6 @@ TEST(InverseKinematics, UnreachableIsAResultNotAnError) {
   EXPECT_THROW(m.solve_ik("nose", far, m.zero_positions()), InvalidArgument);
   o.max_iterations = 0;
   EXPECT_THROW(m.solve_ik("lh_tool", far, m.zero_positions(), o), InvalidArgument);
-  JointPositions partial{{"la_j1", 0.0}};
+  JointState partial{{"la_j1", 0.0}};
   EXPECT_THROW(m.solve_ik("lh_tool", far, partial), InvalidArgument);
 }

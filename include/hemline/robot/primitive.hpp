@@ -1,6 +1,8 @@
-// Geometric primitives of the semantic point-cloud filter (thesis 4.1.2): box ("cube"), ellipsoid
-// ("sphere"), cylinder, capsule and half-space, each with a pose in the world, full extents in
-// metres and a description string that primitive groups match with a regular expression.
+// The one shape vocabulary of hemline: box ("cube"), ellipsoid ("sphere"), cylinder, capsule and
+// half-space, each with a pose in the world, full extents in metres and a description string.
+// The robot's collision geometry (model.hpp), the semantic filter's primitives (thesis 4.1.2,
+// matched by their description with a regular expression), the workcell's objects and colliders
+// (sim::collider_shape) and the analytic test scenes (SyntheticScene) are all Primitives.
 //
 // Shapes in the primitive's own frame (x, y, z = its axes, centred at its origin), with full
 // extents (ex, ey, ez):
@@ -18,11 +20,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <string>
 #include <vector>
 
-namespace hemline::filter {
+namespace hemline::robot {
 
 enum class PrimitiveType { kBox, kEllipsoid, kCylinder, kCapsule, kHalfSpace };
 
@@ -92,14 +93,4 @@ inline bool Primitive::contains_local(const Eigen::Vector3d& p, double pad) cons
   return false;
 }
 
-/// Reads primitives from a JSON file
-///   {"primitives": [{"type": "box", "description": "workspace", "position": [x, y, z],
-///                    "quaternion_xyzw": [qx, qy, qz, qw], "extents": [ex, ey, ez]}, ...]}
-/// or an XML file
-///   <primitives><primitive type="box" description="workspace" position="x y z"
-///                          quaternion_xyzw="qx qy qz qw" extents="ex ey ez"/></primitives>
-/// (quaternion optional, identity by default). @throws InvalidArgument naming file and entry/line.
-std::vector<Primitive> read_primitives(const std::filesystem::path& path);
-void write_primitives_json(const std::filesystem::path& path, const std::vector<Primitive>& prims);
-
-}  // namespace hemline::filter
+}  // namespace hemline::robot

@@ -1,4 +1,4 @@
-#include "hemline/filter/robot.hpp"
+#include "hemline/robot/model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 
 #include "test_util.hpp"
 
-namespace hemline::filter {
+namespace hemline::robot {
 
 namespace {
 const std::string kUrdf = std::string(HEMLINE_SOURCE_DIR) + "/data/robot/bimanual.urdf";
@@ -106,4 +106,4 @@ TEST(RobotModel, MeshCollisionsBecomeOrientedBoxesAndBadUrdfsAreErrors) {
   std::filesystem::remove_all(dir);
 }
 
-}  // namespace hemline::filter
+}  // namespace hemline::robot

@@ -1,10 +1,10 @@
-#include "hemline/core/robot.hpp"
+#include "hemline/robot/robot.hpp"
 
 #include <cmath>
 
 #include "hemline/core/error.hpp"
 
-namespace hemline {
+namespace hemline::robot {
 
 const char* to_string(Hand h) {
   return h == Hand::Left ? "left" : "right";
@@ -53,4 +53,4 @@ Eigen::Isometry3d grasp_pose(const Eigen::Vector3d& position, const Eigen::Vecto
   return X;
 }
 
-}  // namespace hemline
+}  // namespace hemline::robot
