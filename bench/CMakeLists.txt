@@ -96,7 +96,7 @@ else()
 endif()
 
 add_executable(detect_bench detect_bench.cpp)
-target_link_libraries(detect_bench PRIVATE hemline::detect hemline::sim hemline_bench_util
+target_link_libraries(detect_bench PRIVATE hemline::detect hemline::sim hemline::task hemline_bench_util
                                            opencv::core opencv::imgproc)
 hemline_target_warnings(detect_bench)
 

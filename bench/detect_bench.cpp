@@ -16,7 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hemline/detect/spread.hpp"
-#include "hemline/sim/spread_scenes.hpp"
+#include "hemline/task/spread_study.hpp"
 #include "ratio_reporter.hpp"
 
 namespace {
@@ -25,7 +25,7 @@ using namespace hemline;
 
 const sim::KinectCapture& capture() {
   static const sim::KinectCapture c = [] {
-    for (const auto& s : sim::spread_test_set())
+    for (const auto& s : task::spread_test_set())
       if (s.id == "pants-size1-pose1-multicoloured") {
         sim::Workcell w(s.scene, 1);
         sim::KinectCapture k;

@@ -15,8 +15,8 @@
 #include "hemline/detect/grasp.hpp"
 #include "hemline/detect/held.hpp"
 #include "hemline/detect/spread.hpp"
-#include "hemline/sim/spread_scenes.hpp"
 #include "hemline/task/held_trial.hpp"
+#include "hemline/task/spread_study.hpp"
 #include "hemline/topology/cycles.hpp"
 #include "hemline/topology/skeleton_graph.hpp"
 #include "hemline/vision/depth_edges.hpp"
@@ -190,7 +190,7 @@ void bind_detect(py::module_& m) {
       "spread_test_set",
       [] {
         py::list out;
-        for (const auto& s : sim::spread_test_set()) {
+        for (const auto& s : task::spread_test_set()) {
           py::dict d;
           d["id"] = s.id;
           d["category"] = s.category;
@@ -203,7 +203,7 @@ void bind_detect(py::module_& m) {
   m.def(
       "spread_test_workcell",
       [](const std::string& id, std::uint64_t seed) {
-        for (const auto& s : sim::spread_test_set())
+        for (const auto& s : task::spread_test_set())
           if (s.id == id) return std::make_unique<sim::Workcell>(s.scene, seed);
         fail("spread_test_workcell: no scene '", id, "' (see spread_test_set())");
       },
@@ -212,7 +212,7 @@ void bind_detect(py::module_& m) {
       "spread_truth",
       [](const sim::Workcell& w) {
         py::list out;
-        for (const auto& t : sim::spread_truth(w)) {
+        for (const auto& t : task::spread_truth(w)) {
           py::dict d;
           d["name"] = t.name;
           d["a"] = t.a;
@@ -384,15 +384,25 @@ void bind_detect(py::module_& m) {
       "with it, else the latest: {'index', 'agreeing' (the frames within the tolerance of it)}.");
   m.def(
       "held_trial",
-      [](const std::string& garment, std::uint64_t seed) {
-        const task::HeldTrial t =
-            task::run_held_trial(task::held_trial_settings(sim::garment_kind(garment)), seed);
-        return json_of(task::to_json(t));
+      [](const std::string& garment, std::uint64_t seed, const py::object& settings) {
+        task::HeldTrialSettings s = task::held_trial_settings(sim::garment_kind(garment));
+        if (!settings.is_none())
+          task::apply_json(s,
+                           py::module_::import("json").attr("dumps")(settings).cast<std::string>(),
+                           "held_trial(settings=...)");
+        std::string result;
+        {
+          py::gil_scoped_release release;
+          result = task::to_json(task::run_held_trial(s, seed));
+        }
+        return json_of(result);
       },
-      py::arg("garment") = "knit_cap", py::arg("seed") = 1,
+      py::arg("garment") = "knit_cap", py::arg("seed") = 1, py::arg("settings") = py::none(),
       "One interactive detection and grasping trial in the simulated workcell (thesis 4.3.4): "
-      "initial grasp, held detection, boundary grasp, scored against the ground truth. Returns a "
-      "dict per stage.");
+      "initial grasp, held detection, boundary grasp, scored against the ground truth. "
+      "`settings`: a dict of settings by the names of held_trial_settings(garment) (nested dicts "
+      "for nested settings) that replace the garment's; unknown names raise ValueError. Returns "
+      "a dict per stage.");
   m.def(
       "held_trial_settings",
       [](const std::string& garment) {

@@ -11,6 +11,7 @@
 #include "hemline/policy/bspline.hpp"
 #include "hemline/policy/head_policy.hpp"
 #include "hemline/policy/study.hpp"
+#include "hemline/task/policy_study.hpp"
 
 namespace py = pybind11;
 using namespace hemline;
@@ -174,20 +175,22 @@ void bind_policy(py::module_& m) {
   m.def(
       "policy_study",
       [](int sessions, int threads, const std::filesystem::path& out,
-         const std::vector<std::string>& panels) {
+         const std::vector<std::string>& panels, bool resume) {
         std::vector<StudyVariant> variants;
         for (const auto& v : figure_6_8_variants())
           if (panels.empty() || std::find(panels.begin(), panels.end(), v.panel) != panels.end())
             variants.push_back(v);
         require(!variants.empty(), "policy_study: no panel among the given ones (a-f)");
-        StudyOptions o;
+        task::PolicyStudyOptions o;
         o.sessions = sessions;
-        o.threads = threads;
-        o.out = out;
+        o.run.threads = threads;
+        o.run.dir = out;
+        o.run.resume = resume;
+        if (!out.empty()) std::filesystem::create_directories(out);
         std::vector<VariantResult> results;
         {
           py::gil_scoped_release release;
-          results = run_study(variants, ToyGeometry{}, o);
+          results = task::run_policy_study(variants, ToyGeometry{}, o);
         }
         py::list l;
         for (const auto& r : results) l.append(variant_result(r));
@@ -207,9 +210,11 @@ void bind_policy(py::module_& m) {
         d["findings"] = f;
         return d;
       },
-      py::arg("sessions") = 1000, py::arg("threads") = 0, py::arg("out") = std::filesystem::path(),
-      py::arg("panels") = std::vector<std::string>{},
-      "The Figure 6.8 study (resumable when out is given); findings only for all panels");
+      py::arg("sessions") = 1000, py::arg("threads") = 2, py::arg("out") = std::filesystem::path(),
+      py::arg("panels") = std::vector<std::string>{}, py::arg("resume") = false,
+      "The Figure 6.8 study; with `out` its sessions are kept there (settings.json, "
+      "trials.jsonl) and resume=True keeps those of an earlier run of the same study; findings "
+      "only for all panels");
 
   py::class_<head::Ellipsoid>(m, "Ellipsoid",
                               "Head ellipsoid (thesis 6.2.1): centre, axes u v w, a b c")

@@ -8,12 +8,12 @@
 
 #include "convert.hpp"
 #include "hemline/core/error.hpp"
-#include "hemline/sim/cap_task.hpp"
 #include "hemline/sim/cloth.hpp"
 #include "hemline/sim/garment.hpp"
 #include "hemline/sim/mesh_topology.hpp"
 #include "hemline/sim/script.hpp"
 #include "hemline/sim/workcell.hpp"
+#include "hemline/task/cap_trial.hpp"
 
 using namespace hemline;
 
@@ -200,14 +200,14 @@ void bind_sim(py::module_& m) {
   m.def(
       "run_cap_on_head",
       [](double grip, double friction, double depth, double tilt) {
-        sim::CapTaskSettings s;
+        task::CapTaskSettings s;
         s.grip_force = grip;
         s.friction = friction;
         s.pull_depth = depth;
         s.tilt = tilt;
-        const auto e = sim::run_cap_on_head(s);
+        const auto e = task::run_cap_on_head(s);
         py::dict d;
-        d["outcome"] = sim::to_string(e.outcome);
+        d["outcome"] = task::to_string(e.outcome);
         d["slip_time"] = e.slip_time;
         d["rim_depth"] = e.rim_depth;
         d["crown_gap"] = e.crown_gap;

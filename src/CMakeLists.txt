@@ -4,7 +4,7 @@ hemline_add_module(core
 
 hemline_add_module(io
   SOURCES io/pcd.cpp io/ply.cpp io/obj.cpp io/image_io.cpp io/camera_json.cpp io/sequence.cpp
-          io/file.cpp io/rgbd.cpp
+          io/file.cpp io/rgbd.cpp io/output.cpp
   PUBLIC_DEPS hemline::core
   PRIVATE_DEPS liblzf::liblzf nlohmann_json::nlohmann_json
                opencv::core opencv::imgcodecs opencv::imgproc)
@@ -31,7 +31,7 @@ hemline_add_module(robot
 target_include_directories(hemline_robot SYSTEM PRIVATE ${URDFDOM_INCLUDE_DIR} ${KDL_INCLUDE_DIR})
 
 hemline_add_module(filter
-  SOURCES filter/primitive_file.cpp filter/config.cpp filter/filter.cpp filter/tabletop.cpp
+  SOURCES filter/primitive_file.cpp filter/config.cpp filter/filter.cpp filter/tabletop.cpp filter/self_filter.cpp
   PUBLIC_DEPS hemline::core hemline::robot hemline::vision
   PRIVATE_DEPS hemline::io pugixml nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
@@ -45,7 +45,7 @@ hemline_add_module(model
 
 hemline_add_module(detect
   SOURCES detect/turning.cpp detect/garment_template.cpp detect/spread.cpp detect/figures.cpp
-          detect/photo.cpp detect/initial_models.cpp detect/held.cpp detect/grasp.cpp
+          detect/photo.cpp detect/initial_models.cpp detect/held.cpp detect/grasp.cpp detect/look.cpp
   PUBLIC_DEPS hemline::core hemline::robot hemline::vision hemline::topology hemline::model
   PRIVATE_DEPS hemline::io opencv::core opencv::imgproc nlohmann_json::nlohmann_json)
 target_compile_definitions(hemline_detect PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -60,15 +60,16 @@ hemline_add_module(policy
   PUBLIC_DEPS hemline::core hemline::head Eigen3::Eigen)
 
 hemline_add_module(sim
-  SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/constraint_order.cpp sim/cloth.cpp sim/cap_task.cpp
+  SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/constraint_order.cpp sim/cloth.cpp
           sim/render.cpp sim/kinect.cpp sim/robot.cpp sim/scene.cpp sim/workcell.cpp
-          sim/script.cpp sim/spread_scenes.cpp sim/cell.cpp
+          sim/script.cpp sim/cell.cpp
   PUBLIC_DEPS hemline::core hemline::robot Eigen3::Eigen
   PRIVATE_DEPS hemline::io opencv::core opencv::imgproc OpenMP::OpenMP_CXX
                nlohmann_json::nlohmann_json)
 target_compile_definitions(hemline_sim PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 hemline_add_module(task
-  SOURCES task/held_trial.cpp
-  PUBLIC_DEPS hemline::core hemline::sim hemline::detect
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  SOURCES task/held_trial.cpp task/held_study.cpp task/runner.cpp task/cap_trial.cpp
+          task/spread_study.cpp task/policy_study.cpp
+  PUBLIC_DEPS hemline::core hemline::robot hemline::sim hemline::detect hemline::policy
+  PRIVATE_DEPS hemline::io hemline::filter nlohmann_json::nlohmann_json)

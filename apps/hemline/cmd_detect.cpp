@@ -14,11 +14,13 @@
 #include "hemline/detect/figures.hpp"
 #include "hemline/detect/grasp.hpp"
 #include "hemline/detect/held.hpp"
+#include "hemline/detect/look.hpp"
 #include "hemline/detect/spread.hpp"
 #include "hemline/io/image_io.hpp"
+#include "hemline/io/output.hpp"
 #include "hemline/io/sequence.hpp"
 #include "hemline/robot/robot.hpp"
-#include "hemline/sim/spread_scenes.hpp"
+#include "hemline/task/spread_study.hpp"
 #include "hemline/vision/depth_edges.hpp"
 
 namespace hemline::cli {
@@ -128,9 +130,8 @@ struct DetectOpts {
   std::string templates = "thesis";
   std::string table;  // empty: RANSAC; "z" = the world's z = 0 plane; or "nx,ny,nz,d"
   bool no_grabcut = false;
-  int band = 4;
-  double scale = 0.5;
-  double max_distance = 0.8;
+  std::optional<int> band;  // unset: the detector's default
+  std::optional<double> scale, max_distance;
   bool table_edge = false;
   bool css_only = false;
 };
@@ -159,9 +160,9 @@ detect::SpreadDetectorOptions detector_options(const DetectOpts& o) {
   d.templates = detect::templates_by_name(o.templates);
   if (!o.table.empty()) d.table = plane_of(o.table);
   d.segmentation.grabcut = !o.no_grabcut;
-  d.segmentation.band_px = o.band;
-  d.segmentation.scale = o.scale;
-  d.max_match_distance = o.max_distance;
+  if (o.band) d.segmentation.band_px = *o.band;
+  if (o.scale) d.segmentation.scale = *o.scale;
+  if (o.max_distance) d.max_match_distance = *o.max_distance;
   if (o.table_edge) d.edge_height = detect::EdgeHeight::Table;
   d.refine_corners = !o.css_only;
   return d;
@@ -176,39 +177,25 @@ void add_detector_flags(CLI::App* cmd, DetectOpts& o) {
       "Table plane: z (the world's z = 0, from the calibration) or nx,ny,nz,d; default: "
       "RANSAC fit");
   cmd->add_flag("--no-grabcut", o.no_grabcut, "Depth pre-segmentation only");
-  cmd->add_option("--band", o.band, "GrabCut band around the depth boundary (px; 0 = whole box)");
+  const detect::SpreadDetectorOptions d;  // the defaults shown
+  cmd->add_option("--band", o.band,
+                  "GrabCut band around the depth boundary (px; 0 = whole box; default " +
+                      std::to_string(d.segmentation.band_px) + ")");
+  std::ostringstream scale, distance;
+  scale << d.segmentation.scale;
+  distance << d.max_match_distance;
   cmd->add_option("--scale", o.scale,
-                  "GrabCut image scale in (0, 1] (default 0.5; 1 = full resolution, ~5x slower)");
+                  "GrabCut image scale in (0, 1] (default " + scale.str() +
+                      "; 1 = full resolution, ~5x slower)");
   cmd->add_flag("--edge-on-table", o.table_edge,
                 "Intersect the outline's rays with the table itself (thesis) instead of the "
                 "plane at the measured edge height");
   cmd->add_flag("--css-corners", o.css_only,
                 "Polygon vertices at the CSS corner samples (thesis), without line-fit refinement");
-  cmd->add_option("--max-distance", o.max_distance,
-                  "Largest turning-function distance still classified");
+  cmd->add_option(
+      "--max-distance", o.max_distance,
+      "Largest turning-function distance still classified (default " + distance.str() + ")");
 }
-
-std::vector<detect::NamedSegment> detected_segments(const detect::SpreadDetection& d) {
-  std::vector<detect::NamedSegment> out;
-  for (const auto& o : d.openings) out.push_back({o.name, o.a, o.b});
-  return out;
-}
-
-struct Stat {
-  std::vector<double> v;
-  double mean() const {
-    double s = 0;
-    for (double x : v) s += x;
-    return v.empty() ? NAN : s / v.size();
-  }
-  double sd() const {
-    if (v.size() < 2) return NAN;
-    const double m = mean();
-    double s = 0;
-    for (double x : v) s += (x - m) * (x - m);
-    return std::sqrt(s / (v.size() - 1));
-  }
-};
 
 }  // namespace
 
@@ -323,73 +310,59 @@ void add_detect(CLI::App& app) {
       o->detector.apply(opts);
       if (!o->roi.empty()) opts.roi = PixelBox{o->roi[0], o->roi[1], o->roi[2], o->roi[3]};
       opts.validate("hemline detect held");
-      // Each frame's detection (on the mean of the --average frames ending at it).
-      struct Detected {
-        int frame;
-        Frame f;
-        detect::HeldDetection h;
-      };
-      std::vector<Detected> all;
-      vision::DepthAverager avg(o->average);
+      // The look (detect::look): each frame's detection on the mean of the --average frames
+      // ending at it, the answer, and the boundary grasp over the frames that agree with it.
+      std::vector<detect::LookView> views;
+      std::vector<Frame> frames;  // the detection frames
       const int first = o->frame - o->frames + 1;
       for (int k = first - o->average + 1; k <= o->frame; ++k) {
         Frame f = seq.frame(k);
         require(f.depth.size() == f.cloud.size() && f.depth.size() > 0, o->input, ": frame ", k,
                 " has no depth image");
-        avg.add(f.depth);
-        if (k < first) continue;
-        detect::HeldDetection h = detect::detect_held(avg.mean(), f.camera, opts);
-        all.push_back({k, std::move(f), std::move(h)});
+        views.push_back({f.depth, f.camera, std::nullopt, std::nullopt, {}});
+        if (k >= first) frames.push_back(std::move(f));
       }
-      // The answer: the consensus of the frames that found an opening, or the latest of them.
-      std::vector<std::size_t> ok;
-      std::vector<std::vector<Eigen::Vector3d>> loops;
-      for (std::size_t i = 0; i < all.size(); ++i)
-        if (all[i].h.status == detect::HeldStatus::Ok) {
-          ok.push_back(i);
-          loops.push_back(all[i].h.abcm_points);
-        }
-      std::size_t answer = all.size() - 1;
-      std::vector<int> agreeing;  // indices into loops
-      if (!ok.empty()) {
-        const detect::LookAnswer a = detect::look_answer(loops, o->agreement, o->consensus);
-        answer = ok[static_cast<std::size_t>(a.index)];
-        agreeing = a.agreeing;
-      }
-      const Detected& d = all[answer];
-      std::optional<detect::BoundaryGrasp> grasp;
-      if (!o->hand.empty() && !agreeing.empty()) {
+      const detect::LookOptions lo{o->average, o->agreement, o->consensus};
+      std::optional<detect::BoundaryGraspPlanner> planner;
+      if (!o->hand.empty()) {
         const Eigen::Vector3d robot(o->robot_point[0], o->robot_point[1], o->robot_point[2]);
-        detect::BoundaryGraspPlanner planner(robot::parse_hand(o->hand), robot,
-                                             d.f.camera.X_world_camera().translation());
-        for (int i : agreeing) grasp = planner.update(loops[static_cast<std::size_t>(i)]);
+        planner.emplace(robot::parse_hand(o->hand), robot,
+                        frames.back().camera.X_world_camera().translation());
       }
+      const detect::Look look = detect::look(views, opts, lo, planner ? &*planner : nullptr);
+      const std::size_t answer = static_cast<std::size_t>(look.answer);
+      const Frame& answer_frame = frames[answer];
+      const detect::HeldDetection& answer_det = look.frames[answer].detection;
+      const std::optional<detect::BoundaryGrasp>& grasp = look.grasp;
       const fs::path dir = o->out;
       fs::create_directories(dir);
       // Figs. 4.11 / 4.14: edges, thinned edges, the selected cycle and the grasp over the colour.
-      detect::write_held_figure(dir / "steps.png", d.f, d.h, {},
+      detect::write_held_figure(dir / "steps.png", answer_frame, answer_det, {},
                                 grasp && grasp->found ? &*grasp : nullptr);
-      std::ofstream(dir / "detection.json") << detect::to_json(d.h) << "\n";
-      json frames = json::array();
-      for (const Detected& x : all)
-        frames.push_back({{"frame", x.frame},
-                          {"status", detect::to_string(x.h.status)},
-                          {"length_m", x.h.length_m},
-                          {"convex_ratio", x.h.convex_ratio},
-                          {"total_ms", x.h.total_ms}});
-      json look = {{"frames", frames},
-                   {"answer_frame", d.frame},
-                   {"support", agreeing.size()},
-                   {"agreement_m", o->agreement},
-                   {"consensus", o->consensus}};
-      if (grasp) look["grasp"] = json::parse(detect::to_json(*grasp));
-      std::ofstream(dir / "look.json") << look.dump(1) << "\n";
-      std::cout << "status " << detect::to_string(d.h.status)
-                << (d.h.message.empty() ? "" : " (" + d.h.message + ")") << "; frame " << d.frame
-                << " (" << ok.size() << " of " << all.size() << " frames found an opening, "
-                << agreeing.size() << " agree); " << d.h.cycles << " cycles"
-                << (d.h.search_complete ? "" : " (limit reached)") << "; time " << d.h.total_ms
-                << " ms";
+      io::write_file_atomic(dir / "detection.json", detect::to_json(answer_det) + "\n");
+      json frames_json = json::array();
+      for (std::size_t i = 0; i < look.frames.size(); ++i) {
+        const detect::HeldDetection& h = look.frames[i].detection;
+        frames_json.push_back({{"frame", first + static_cast<int>(i)},
+                               {"status", detect::to_string(h.status)},
+                               {"length_m", h.length_m},
+                               {"convex_ratio", h.convex_ratio},
+                               {"total_ms", h.total_ms}});
+      }
+      json look_json = {{"frames", frames_json},
+                        {"answer_frame", first + look.answer},
+                        {"support", look.agreeing.size()},
+                        {"agreement_m", o->agreement},
+                        {"consensus", o->consensus}};
+      if (grasp) look_json["grasp"] = json::parse(detect::to_json(*grasp));
+      io::write_file_atomic(dir / "look.json", look_json.dump(1) + "\n");
+      std::cout << "status " << detect::to_string(answer_det.status)
+                << (answer_det.message.empty() ? "" : " (" + answer_det.message + ")") << "; frame "
+                << first + look.answer << " (" << look.found << " of " << look.frames.size()
+                << " frames found an opening, " << look.agreeing.size() << " agree); "
+                << answer_det.cycles << " cycles"
+                << (answer_det.search_complete ? "" : " (limit reached)") << "; time "
+                << answer_det.total_ms << " ms";
       if (!o->hand.empty())
         std::cout << "; grasp " << (grasp && grasp->found ? "found" : "none")
                   << (grasp && !grasp->found && !grasp->message.empty()
@@ -405,123 +378,58 @@ void add_detect(CLI::App& app) {
         "study", "The simulated spread-garment test set: accuracy in the format of Table 4.2");
     struct Opts : DetectOpts {
       std::string out = "out/detect-study";
-      double drop = 0.0;
-      double settle = 1.5;
-      bool resume = false;
-      int figures = 1;
+      task::SpreadStudyOptions study;
+      std::string shard;
     };
     auto o = std::make_shared<Opts>();
     o->table = "z";
     cmd->add_option("--out", o->out, "Output directory");
-    cmd->add_option("--deformed", o->drop,
+    cmd->add_option("--deformed", o->study.drop_m,
                     "Drop each garment from this height (m) and let it settle (deformed set)");
-    cmd->add_option("--settle", o->settle, "Settling time after the drop (s)");
-    cmd->add_flag("--resume", o->resume, "Keep scenes already in OUT/scenes");
-    cmd->add_option("--figures", o->figures,
+    cmd->add_option("--settle", o->study.settle_s, "Settling time after the drop (s)");
+    cmd->add_flag("--resume", o->study.run.resume,
+                  "Keep the scenes already in OUT/trials.jsonl (same settings)");
+    cmd->add_option("--threads", o->study.run.threads, "Scenes run in parallel (default 2)");
+    cmd->add_option("--shard", o->shard, "Run only shard K of N of the scenes, e.g. 2/3");
+    cmd->add_option("--figures", o->study.figures,
                     "Figures for the first N scenes of each category and table, and for every "
                     "misclassified one (0 = none)");
     add_detector_flags(cmd, *o);
     cmd->callback([o] {
-      const auto scenes = sim::spread_test_set(o->drop);
-      const detect::SpreadDetectorOptions opts = detector_options(*o);
+      task::SpreadStudyOptions so = o->study;
+      so.detector = detector_options(*o);
+      if (!o->shard.empty()) so.run.shard = task::Shard::parse(o->shard);
       const fs::path dir = o->out;
-      fs::create_directories(dir / "scenes");
-      std::map<std::string, int> figures_done;
-      json all = json::array();
-      const auto t0 = std::chrono::steady_clock::now();
-      for (std::size_t k = 0; k < scenes.size(); ++k) {
-        const sim::SpreadScene& sc = scenes[k];
-        const fs::path file = dir / "scenes" / (sc.id + ".json");
-        json r;
-        if (o->resume && fs::exists(file)) {
-          r = read_json_file(file);
-        } else {
-          sim::Workcell w(sc.scene, k + 1);
-          if (o->drop > 0) w.step(o->settle);
-          sim::KinectCapture c;
-          w.capture(1000 + k, c);
-          const detect::SpreadDetection d = detect::detect_spread(c.frame, opts);
-          std::vector<detect::NamedSegment> truth;
-          for (const auto& t : sim::spread_truth(w)) truth.push_back({t.name, t.a, t.b});
-          r["id"] = sc.id;
-          r["category"] = sc.category;
-          r["table"] = sc.table;
-          r["status"] = detect::to_string(d.status);
-          r["message"] = d.message;
-          r["detected"] = d.category;
-          r["correct"] = d.status == detect::SpreadStatus::Ok && d.category == sc.category;
-          json sc_scores = json::object();
-          for (const auto& [name, m] : d.scores) sc_scores[name] = m;
-          r["scores"] = sc_scores;
-          r["time_ms"] = d.total_ms;
-          json errs = json::array();
-          if (r["correct"].get<bool>())
-            for (const auto& e : detect::segment_errors(detected_segments(d), truth))
-              errs.push_back({{"detected", e.detected},
-                              {"truth", e.truth},
-                              {"position_mm", 1000 * e.position_m},
-                              {"length_mm", 1000 * e.length_m},
-                              {"length_signed_mm", 1000 * e.length_signed_m},
-                              {"orientation_deg", e.orientation_deg}});
-          r["errors"] = errs;
-          const std::string key = sc.category + sc.table;
-          if (figures_done[key] < o->figures || (o->figures > 0 && !r["correct"].get<bool>())) {
-            ++figures_done[key];
-            detect::write_spread_figures(dir / "figures" / sc.id, c.frame, d, opts.templates);
-          }
-          std::ofstream(file) << r.dump(1) << "\n";
+      fs::create_directories(dir);
+      so.run.dir = dir;
+      so.run.progress = [](const task::StudyProgress& p) {
+        const task::TrialRecord& r = *p.last;
+        std::cout << "[" << p.done << "/" << p.total << "] ";
+        if (!r.ok()) {
+          std::cout << "scene " << r.index << ": ERROR " << r.error << "\n" << std::flush;
+          return;
         }
-        all.push_back(r);
-        std::cout << "[" << k + 1 << "/" << scenes.size() << "] " << sc.id << ": "
-                  << r["status"].get<std::string>() << " " << r["detected"].get<std::string>()
-                  << (r["correct"].get<bool>() ? "" : "  <-- WRONG") << "\n"
-                  << std::flush;
-      }
-      // Table 4.2 (world frame) per table, plus classification accuracy.
-      json summary;
-      std::ostringstream md;
-      md << "| error w.r.t. ground truth | black mean | black SD | multicoloured mean | "
-            "multicoloured SD |\n|---|---|---|---|---|\n";
-      std::map<std::string, std::map<std::string, Stat>> st;
-      std::map<std::string, std::pair<int, int>> acc;
-      std::map<std::string, Stat> times;
-      for (const auto& r : all) {
-        const std::string t = r["table"];
-        acc[t].second++;
-        acc[t].first += r["correct"].get<bool>();
-        times[t].v.push_back(r["time_ms"].get<double>());
-        for (const auto& e : r["errors"])
-          for (const char* q : {"position_mm", "length_mm", "orientation_deg"})
-            st[t][q].v.push_back(e[q].get<double>());
-      }
-      for (const char* q : {"position_mm", "length_mm", "orientation_deg"}) {
-        md << "| " << q << " |";
-        for (const char* t : {"black", "multicoloured"}) {
-          md << " " << std::fixed << std::setprecision(1) << st[t][q].mean() << " | "
-             << st[t][q].sd() << " |";
-          summary[t][q] = {
-              {"mean", st[t][q].mean()}, {"sd", st[t][q].sd()}, {"n", st[t][q].v.size()}};
-        }
-        md << "\n";
-      }
-      md << "| classified correctly |";
-      for (const char* t : {"black", "multicoloured"}) {
-        md << " " << acc[t].first << "/" << acc[t].second << " | |";
-        summary[t]["correct"] = acc[t].first;
-        summary[t]["scenes"] = acc[t].second;
-        std::vector<double> tv = times[t].v;
-        std::sort(tv.begin(), tv.end());
-        summary[t]["median_time_ms"] = tv.empty() ? NAN : tv[tv.size() / 2];
-      }
-      md << "\n";
-      std::ofstream(dir / "results.json")
-          << json{{"summary", summary}, {"scenes", all}}.dump(1) << "\n";
-      std::ofstream(dir / "table.md") << md.str();
+        const json j = json::parse(r.result);
+        std::cout << j["id"].get<std::string>() << ": " << j["status"].get<std::string>() << " "
+                  << j["detected"].get<std::string>()
+                  << (j["correct"].get<bool>() ? "" : "  <-- WRONG") << (r.kept ? " (kept)" : "")
+                  << "   " << task::format_duration(p.elapsed_s);
+        if (p.eta_s >= 0 && p.done < p.total)
+          std::cout << ", ~" << task::format_duration(p.eta_s) << " left";
+        std::cout << "\n" << std::flush;
+      };
+      const task::StudyRun run = task::run_spread_study(so);
+      const task::SpreadSummary summary = task::summarize_spread(run);
+      const std::string md = task::to_markdown(summary);
+      io::write_file_atomic(dir / "results.json", task::to_json(summary, run));
+      io::write_file_atomic(dir / "table.md", md);
       std::cout << "\n"
-                << md.str() << "\nwrote " << (dir / "results.json").string() << ", "
-                << (dir / "table.md").string() << " in "
-                << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
-                << " s\n";
+                << md << "\nwrote " << (dir / "results.json").string() << ", "
+                << (dir / "table.md").string() << "\n";
+      require(summary.errors == 0, summary.errors,
+              " scenes failed with an error (see ERROR above "
+              "and ",
+              (dir / "trials.jsonl").string(), ")");
     });
   }
 }

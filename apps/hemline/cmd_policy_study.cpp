@@ -10,11 +10,14 @@
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/io/output.hpp"
 #include "hemline/policy/bspline.hpp"
 #include "hemline/policy/study.hpp"
+#include "hemline/task/policy_study.hpp"
 
 namespace hemline::cli {
 
@@ -190,29 +193,37 @@ void add_policy_study(CLI::App& policy) {
   auto* study = policy.add_subcommand(
       "study", "Reproduce the toy-problem hyperparameter study of Figure 6.8 (resumable)");
   auto out = std::make_shared<std::string>("out/policy-study");
-  auto sessions = std::make_shared<int>(1000);
-  auto threads = std::make_shared<int>(0);
+  auto opts = std::make_shared<task::PolicyStudyOptions>();
+  auto shard = std::make_shared<std::string>();
   study->add_option("--out", *out, "Output directory (default out/policy-study)");
-  study->add_option("--sessions", *sessions, "Sessions per variant (default 1000)");
-  study->add_option("--threads", *threads, "Worker threads (default: all cores)");
-  study->callback([out, sessions, threads] {
+  study->add_option("--sessions", opts->sessions,
+                    "Sessions per variant (default " + std::to_string(opts->sessions) + ")");
+  study->add_option("--threads", opts->run.threads,
+                    "Worker threads (default " + std::to_string(opts->run.threads) + ")");
+  study->add_flag("--resume", opts->run.resume,
+                  "Keep the sessions already in OUT/trials.jsonl (same study; more sessions "
+                  "than before run only the new ones)");
+  study->add_option("--shard", *shard, "Run only shard K of N of the sessions, e.g. 2/3");
+  study->callback([out, opts, shard] {
     const fs::path dir = *out;
+    fs::create_directories(dir);
     const policy::ToyGeometry geometry;
     const auto variants = policy::figure_6_8_variants();
-    policy::StudyOptions o;
-    o.sessions = *sessions;
-    o.threads = *threads;
-    o.out = dir;
-    const auto start = std::chrono::steady_clock::now();
-    o.progress = [start](long done, long total) {
-      const double s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::cerr << "\rstudy: " << done << "/" << total << " sessions, " << std::lround(s) << " s"
-                << std::flush;
+    task::PolicyStudyOptions o = *opts;
+    o.run.dir = dir;
+    if (!shard->empty()) o.run.shard = task::Shard::parse(*shard);
+    o.run.progress = [](const task::StudyProgress& p) {
+      if (p.done % 50 != 0 && p.done != p.total) return;
+      std::cerr << "\rstudy: " << p.done << "/" << p.total << " sessions, "
+                << task::format_duration(p.elapsed_s);
+      if (p.eta_s >= 0 && p.done < p.total)
+        std::cerr << ", ~" << task::format_duration(p.eta_s) << " left   ";
+      std::cerr << std::flush;
     };
-    const auto results = policy::run_study(variants, geometry, o);
+    const auto results = task::run_policy_study(variants, geometry, o);
     std::cerr << "\n";
-    std::ofstream curves(dir / "curves.csv");
+    io::write_file_atomic(dir / "sessions.csv", task::sessions_csv(results));
+    std::ostringstream curves;
     curves << "panel,label,episodes,solved_share\n";
     json summary = json::array();
     for (const auto& r : results) {
@@ -243,8 +254,10 @@ void add_policy_study(CLI::App& policy) {
       std::cout << "(" << f.panel << ") " << (f.holds ? "holds:   " : "differs: ") << f.claim
                 << "\n      " << f.measured << "\n";
     }
-    std::ofstream(dir / "study.json")
-        << json{{"sessions", *sessions}, {"variants", summary}, {"findings", fj}}.dump(2) << "\n";
+    io::write_file_atomic(dir / "curves.csv", curves.str());
+    io::write_file_atomic(
+        dir / "study.json",
+        json{{"sessions", o.sessions}, {"variants", summary}, {"findings", fj}}.dump(2) + "\n");
     std::cout << holding << "/" << findings.size() << " findings of thesis 6.3.2 hold; wrote "
               << "figure_6_8_{a..f}.{svg,png}, figure_6_7_toy.{svg,png}, curves.csv, "
                  "sessions.csv, study.json to "

@@ -15,12 +15,13 @@
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
 #include "hemline/io/obj.hpp"
+#include "hemline/io/output.hpp"
 #include "hemline/io/ply.hpp"
-#include "hemline/sim/cap_task.hpp"
 #include "hemline/sim/cloth.hpp"
 #include "hemline/sim/garment.hpp"
 #include "hemline/sim/script.hpp"
 #include "hemline/sim/workcell.hpp"
+#include "hemline/task/cap_trial.hpp"
 
 namespace hemline::cli {
 
@@ -151,70 +152,50 @@ struct RecordCliOptions {
 
 struct CapBatchOptions {
   int episodes = 0;
-  int threads = 0;
+  task::StudyOptions run;
   std::uint64_t seed = 0;
-  std::string csv = "out/cap-episodes.csv";
+  std::string out = "out/cap-episodes";
+  std::string shard;
 };
 
-// A batch of random cap episodes (random_cap_settings), in parallel, appended to a CSV one line
-// per finished episode; episodes already in the CSV (same seed) are skipped, so an interrupted
-// batch resumes.
+// A batch of random cap episodes (task::run_cap_study) through the study runner: OUT/
+// {settings.json, trials.jsonl} as it runs (--resume continues it), then OUT/episodes.csv and
+// the outcome counts.
 void run_cap_batch(const CapBatchOptions& o) {
   require(o.episodes > 0, "--episodes ", o.episodes, " must be > 0");
-  const fs::path path(o.csv);
-  if (path.has_parent_path()) fs::create_directories(path.parent_path());
-  const std::string header =
-      "episode,seed,grip_n,friction,pull_depth_m,outcome,slip_time_s,rim_depth_m,crown_gap_m,"
-      "max_grasp_force_n,max_strain";
-  std::set<int> done;
-  std::map<std::string, int> counts;
-  if (fs::exists(path)) {
-    std::ifstream in(path);
-    std::string line;
-    std::getline(in, line);
-    require(line == header, o.csv, ": not a cap-episode CSV of this version (header differs)");
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string k, seed, g, f, d, outcome;
-      if (!std::getline(ss, k, ',') || !std::getline(ss, seed, ',') || !std::getline(ss, g, ',') ||
-          !std::getline(ss, f, ',') || !std::getline(ss, d, ',') || !std::getline(ss, outcome, ','))
-        continue;  // a truncated last line: redone
-      require(std::stoull(seed) == o.seed, o.csv, ": holds episodes of seed ", seed, ", not ",
-              o.seed, " (use another --csv)");
-      done.insert(std::stoi(k));
-      ++counts[outcome];
-    }
-  } else {
-    std::ofstream(path) << header << "\n";
-  }
-  std::vector<int> todo;
-  std::vector<sim::CapTaskSettings> settings;
-  for (int k = 0; k < o.episodes; ++k)
-    if (!done.count(k)) {
-      todo.push_back(k);
-      settings.push_back(sim::random_cap_settings(o.seed, k));
-    }
-  std::ofstream out(path, std::ios::app);
+  const fs::path dir(o.out);
+  fs::create_directories(dir);
+  task::StudyOptions so = o.run;
+  so.dir = dir;
+  if (!o.shard.empty()) so.shard = task::Shard::parse(o.shard);
+  so.progress = [](const task::StudyProgress& p) {
+    std::cerr << "\rcap: " << p.done << " / " << p.total << " episodes, "
+              << task::format_duration(p.elapsed_s);
+    if (p.eta_s >= 0 && p.done < p.total)
+      std::cerr << ", ~" << task::format_duration(p.eta_s) << " left";
+    if (p.last && !p.last->ok())
+      std::cerr << "\ncap: episode " << p.last->index << ": ERROR " << p.last->error << "\n";
+    std::cerr << std::flush;
+  };
   const auto t0 = std::chrono::steady_clock::now();
-  int finished = static_cast<int>(done.size());
-  sim::run_cap_episodes(settings, o.threads, [&](int i, const sim::CapEpisode& e) {
-    const sim::CapTaskSettings& s = settings[i];
-    out << todo[i] << "," << o.seed << "," << s.grip_force << "," << s.friction << ","
-        << s.pull_depth << "," << sim::to_string(e.outcome) << "," << e.slip_time << ","
-        << e.rim_depth << "," << e.crown_gap << "," << e.max_grasp_force << "," << e.max_strain
-        << "\n"
-        << std::flush;
-    ++counts[sim::to_string(e.outcome)];
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cerr << "\rcap: " << ++finished << " / " << o.episodes << " episodes, " << std::fixed
-              << std::setprecision(1) << wall << " s" << std::flush;
-  });
+  const task::StudyRun run = task::run_cap_study(o.seed, o.episodes, so);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cerr << "\n";
-  json j = {{"episodes", o.episodes},         {"run_now", todo.size()}, {"wall_s", wall},
-            {"simulated_s_per_episode", 7.0}, {"outcomes", counts},     {"csv", o.csv}};
+  const task::CapSummary c = task::summarize_cap(run);
+  io::write_file_atomic(dir / "episodes.csv", task::cap_episodes_csv(o.seed, run));
+  int kept = 0;
+  for (const auto& t : run.trials) kept += t.kept;
+  const json j = {{"episodes", o.episodes},
+                  {"run_now", static_cast<int>(run.trials.size()) - kept},
+                  {"errors", c.errors},
+                  {"wall_s", wall},
+                  {"simulated_s_per_episode", 7.0},
+                  {"outcomes", c.outcomes},
+                  {"csv", (dir / "episodes.csv").string()}};
+  io::write_file_atomic(dir / "summary.json", j.dump(1) + "\n");
   std::cout << j.dump() << "\n";
+  require(c.errors == 0, c.errors, " episodes failed with an error (see ",
+          (dir / "trials.jsonl").string(), ")");
 }
 
 void run_record(const RecordCliOptions& o) {
@@ -267,7 +248,7 @@ void add_sim(CLI::App& app) {
 
   auto* cap = sim->add_subcommand(
       "cap", "Pull a knit cap over an ellipsoid head; report the outcome (thesis 6.3)");
-  auto cs = std::make_shared<sim::CapTaskSettings>();
+  auto cs = std::make_shared<task::CapTaskSettings>();
   auto json_out = std::make_shared<std::string>();
   cap->add_option("--grip", cs->grip_force, "Max holding force per grasp in N (default 5)");
   cap->add_option("--friction", cs->friction, "Cap-head friction mu_s (default 0.7)");
@@ -277,24 +258,24 @@ void add_sim(CLI::App& app) {
   auto batch = std::make_shared<CapBatchOptions>();
   cap->add_option("--episodes", batch->episodes,
                   "Run N random 7 s episodes in parallel instead (grip, friction, depth drawn "
-                  "per episode; resumable CSV)");
-  cap->add_option("--threads", batch->threads, "Threads for --episodes (default: all cores)");
+                  "per episode; resumable)");
+  cap->add_option("--threads", batch->run.threads, "Threads for --episodes (default 2)");
   cap->add_option("--seed", batch->seed, "Seed of the --episodes settings (default 0)");
-  cap->add_option("--csv", batch->csv, "CSV of --episodes (default out/cap-episodes.csv)");
+  cap->add_option(
+      "--out", batch->out,
+      "Directory of --episodes: settings.json, trials.jsonl, episodes.csv, summary.json "
+      "(default out/cap-episodes)");
+  cap->add_flag("--resume", batch->run.resume,
+                "--episodes: keep the episodes already in OUT/trials.jsonl (same seed)");
+  cap->add_option("--shard", batch->shard, "--episodes: run only shard K of N, e.g. 2/3");
   cap->callback([cs, json_out, batch] {
     if (batch->episodes != 0) {
       run_cap_batch(*batch);
       return;
     }
-    const sim::CapEpisode e = sim::run_cap_on_head(*cs);
-    const json j = {{"outcome", sim::to_string(e.outcome)},
-                    {"slip_time_s", e.slip_time},
-                    {"rim_depth_m", e.rim_depth},
-                    {"crown_gap_m", e.crown_gap},
-                    {"max_grasp_force_n", e.max_grasp_force},
-                    {"max_strain", e.max_strain}};
+    const json j = json::parse(task::to_json(task::run_cap_on_head(*cs)));
     std::cout << j.dump() << "\n";
-    if (!json_out->empty()) std::ofstream(*json_out) << j.dump(2) << "\n";
+    if (!json_out->empty()) io::write_file_atomic(*json_out, j.dump(2) + "\n");
   });
 
   auto* rec = sim->add_subcommand(

@@ -53,4 +53,8 @@ std::filesystem::path shared_data_dir();
 /// @throws InvalidArgument naming the file if it cannot be read or is not JSON.
 nlohmann::json read_json_file(const std::filesystem::path& file);
 
+/// `--set KEY=VALUE` as a JSON object for a settings override: "a.b=0.3" → {"a": {"b": 0.3}}
+/// (VALUE as JSON, else as a string). @throws InvalidArgument for a malformed option.
+std::string set_option_json(const std::string& kv);
+
 }  // namespace hemline::cli

@@ -176,3 +176,29 @@ nlohmann::json read_json_file(const fs::path& file) {
 }
 
 }  // namespace hemline::cli
+
+namespace hemline::cli {
+
+std::string set_option_json(const std::string& kv) {
+  const auto eq = kv.find('=');
+  require(eq != std::string::npos && eq > 0, "--set '", kv,
+          "': expected KEY=VALUE (e.g. held.min_facing=0.3)");
+  const std::string key = kv.substr(0, eq), text = kv.substr(eq + 1);
+  nlohmann::json value;
+  try {
+    value = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    value = text;  // a bare word: a string setting
+  }
+  std::vector<std::string> path{""};
+  for (char c : key)
+    if (c == '.')
+      path.emplace_back();
+    else
+      path.back().push_back(c);
+  for (const auto& p : path) require(!p.empty(), "--set '", kv, "': empty key in '", key, "'");
+  for (auto it = path.rbegin(); it != path.rend(); ++it) value = nlohmann::json{{*it, value}};
+  return value.dump();
+}
+
+}  // namespace hemline::cli

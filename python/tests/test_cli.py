@@ -117,9 +117,11 @@ def test_policy_study_writes_panels_and_resumes(tmp_path):
     study = json.loads((out / "study.json").read_text())
     assert len(study["findings"]) == 7 and len(study["variants"]) == 31
     rows = (out / "sessions.csv").read_text().splitlines()
-    assert len(rows) == 3 + 26 * 3  # header lines + one per distinct setting and session
-    run("policy", "study", "--sessions", "3", "--threads", "1", "--out", out)
-    assert (out / "sessions.csv").read_text().splitlines() == rows  # resumed, nothing recomputed
+    assert len(rows) == 1 + 26 * 3  # the header + one per distinct setting and session
+    journal = (out / "trials.jsonl").read_text()
+    run("policy", "study", "--sessions", "3", "--threads", "1", "--out", out, "--resume")
+    assert (out / "sessions.csv").read_text().splitlines() == rows
+    assert (out / "trials.jsonl").read_text() == journal  # resumed, nothing recomputed
 
 
 def test_policy_pipe_speaks_the_benchmark_protocol():
@@ -235,38 +237,56 @@ def test_detect_held_writes_steps_and_says_what_it_found(tmp_path, spread_sequen
         assert bad.returncode != 0 and says in bad.stderr, (flag, bad.stderr)
 
 
+def journal(path):
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
 def test_task_held_writes_trials_table_figures_and_resumes(tmp_path):
     out = tmp_path / "held"
     p = run("task", "held", "--seed", "3", "--trials", "2", "--threads", "2", "--figures", "1", "--out", out)
     assert "knit_cap: initial" in p.stdout and "Thesis (real robot" in p.stdout
+    assert " left" in p.stdout  # progress with an ETA
     res = json.loads((out / "results.json").read_text())["knit_cap"]
-    assert res["trials"] == 2 and res["initial_grasp"][1] == 2
+    assert res["trials"] == 2 and res["initial_grasp"][1] == 2 and res["errors"] == 0
     assert (out / "table.md").read_text().startswith("| garment |")
-    t0 = json.loads((out / "knit_cap" / "trials" / "0.json").read_text())
+    trials = {r["trial"]: r for r in journal(out / "knit_cap" / "trials.jsonl")}
+    assert sorted(trials) == [0, 1] and trials[0]["seed"] == 3
+    t0 = trials[0]["result"]
     assert t0["seed"] == 3 and t0["success"]  # seed 3: a full success (tests/task)
     assert (out / "knit_cap" / "figures" / "0.png").stat().st_size > 0
     assert (out / "knit_cap" / "figures" / "0_initial.png").stat().st_size > 0
     again = run("task", "held", "--seed", "3", "--trials", "2", "--resume", "--out", out)
     assert again.stdout.count("(kept)") == 2
-    settings = json.loads((out / "knit_cap" / "settings.json").read_text())
+    record = json.loads((out / "knit_cap" / "settings.json").read_text())
+    settings = record["settings"]
+    assert record["study"] == "held knit_cap"
     assert settings["kind"] == "knit_cap" and settings["retry_shake_m"] == 0.1
     assert settings["held"]["depth_radius"] == 4 and settings["detect_retries"] == 4
     # --resume keeps only trials of the same settings and seeds, and names what differs.
     for extra, says in ((["--seed", "3", "--retry-shake", "0.05"], "another 'retry_shake_m'"),
                         (["--seed", "3", "--threshold", "0.7"], "another 'held.edges.threshold'"),
-                        (["--seed", "4"], "not trial 0 of seed 4")):
+                        (["--seed", "3", "--set", "held.min_facing=0.3"], "another 'held.min_facing'"),
+                        (["--seed", "4"], "trial 0 was run with seed 3")):
         bad = run("task", "held", "--trials", "2", "--resume", "--out", out, *extra, check=False)
         assert bad.returncode != 0 and says in bad.stderr, (extra, bad.stderr)
-    (out / "knit_cap" / "trials" / "1.json").write_text('{"seed": 4,')
+    # A damaged record (not a torn last line) is refused, naming the file and line.
+    lines = (out / "knit_cap" / "trials.jsonl").read_text().splitlines()
+    (out / "knit_cap" / "trials.jsonl").write_text('{"seed": 4,\n' + "\n".join(lines) + "\n")
     bad = run("task", "held", "--seed", "3", "--trials", "2", "--resume", "--out", out, check=False)
-    assert bad.returncode != 0 and "1.json: not JSON" in bad.stderr
+    assert bad.returncode != 0 and "trials.jsonl: line 1: not JSON" in bad.stderr
+    bad = run("task", "held", "--set", "held.no_such=1", "--trials", "1", "--out", out, check=False)
+    assert bad.returncode != 0 and "unknown key 'no_such'" in bad.stderr
     bad = run("task", "held", "--garment", "mitten", "--out", out, check=False)
     assert bad.returncode != 0 and "knit_cap" in bad.stderr
 
 
-def test_detect_study_resume_names_a_kept_scene_that_is_not_json(tmp_path):
-    scenes = tmp_path / "study" / "scenes"
-    scenes.mkdir(parents=True)
-    (scenes / "leg_warmer-size0-pose0-black.json").write_text('{"id":')  # the first scene's file
-    bad = run("detect", "study", "--resume", "--figures", "0", "--out", tmp_path / "study", check=False)
-    assert bad.returncode != 0 and "leg_warmer-size0-pose0-black.json: not JSON" in bad.stderr
+def test_detect_study_resume_refuses_another_study(tmp_path):
+    # A kept journal of other detector settings is not joined (it mixed runs once).
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "settings.json").write_text(json.dumps(
+        {"study": "spread", "settings": {"drop_m": 0, "settle_s": 1.5, "detector": {}}}))
+    (study / "trials.jsonl").write_text('{"trial": 0, "seed": 1, "result": {}}\n')
+    bad = run("detect", "study", "--resume", "--figures", "0", "--max-distance", "0.5", "--out", study,
+              check=False)
+    assert bad.returncode != 0 and "settings.json: the kept trials were run with another" in bad.stderr

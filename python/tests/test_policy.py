@@ -64,9 +64,12 @@ def test_bspline_and_toy_problem():
 
 def test_policy_study_panel_resumes(tmp_path):
     a = hemline.policy_study(sessions=4, threads=2, out=tmp_path, panels=["e"])
-    b = hemline.policy_study(sessions=4, threads=1, out=tmp_path, panels=["e"])
+    journal = (tmp_path / "trials.jsonl").read_text()
+    b = hemline.policy_study(sessions=4, threads=1, out=tmp_path, panels=["e"], resume=True)
     assert [v["episodes"] for v in a["variants"]] == [v["episodes"] for v in b["variants"]]
-    assert (tmp_path / "sessions.csv").exists()
+    assert (tmp_path / "trials.jsonl").read_text() == journal  # nothing run again
+    with pytest.raises(ValueError, match="another 'variants'"):
+        hemline.policy_study(sessions=4, out=tmp_path, panels=["d"], resume=True)
     assert len(a["variants"]) == 4 and len(a["variants"][0]["solved_after"]) == 301
 
 

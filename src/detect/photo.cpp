@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hemline/core/error.hpp"
+#include "hemline/vision/segmentation.hpp"
 
 namespace hemline::detect {
 
@@ -30,8 +31,11 @@ PhotoDetection classify_photo(const ColorImage& image,
   cv::resize(full, img, cv::Size(), o.scale, o.scale, cv::INTER_AREA);
   const int mx = static_cast<int>(o.margin * img.cols), my = static_cast<int>(o.margin * img.rows);
   cv::Mat mask, bgd, fgd;
-  cv::grabCut(img, mask, cv::Rect(mx, my, img.cols - 2 * mx, img.rows - 2 * my), bgd, fgd,
-              o.iterations, cv::GC_INIT_WITH_RECT);
+  {
+    const vision::ScopedOpenCvSeed seed(vision::ScopedOpenCvSeed::kGrabCut);
+    cv::grabCut(img, mask, cv::Rect(mx, my, img.cols - 2 * mx, img.rows - 2 * my), bgd, fgd,
+                o.iterations, cv::GC_INIT_WITH_RECT);
+  }
   cv::Mat fg = (mask == cv::GC_FGD) | (mask == cv::GC_PR_FGD);
   cv::resize(fg, fg, cv::Size(W, H), 0, 0, cv::INTER_NEAREST);
   std::vector<std::vector<cv::Point>> contours;

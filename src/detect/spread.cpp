@@ -13,6 +13,17 @@
 #include "timing.hpp"
 
 namespace hemline::detect {
+
+const char* to_string(EdgeHeight e) {
+  return e == EdgeHeight::Table ? "table" : "measured";
+}
+
+EdgeHeight parse_edge_height(const std::string& name) {
+  if (name == "table") return EdgeHeight::Table;
+  if (name == "measured") return EdgeHeight::Measured;
+  fail("edge height '", name, "' is unknown; allowed: table, measured");
+}
+
 namespace {
 
 using detail::Clock;

@@ -39,6 +39,12 @@ std::string_view to_string(StopReason r) {
   return "?";
 }
 
+StopReason parse_stop_reason(std::string_view name) {
+  for (int r = 0; r <= static_cast<int>(StopReason::NonFiniteGeneration); ++r)
+    if (to_string(static_cast<StopReason>(r)) == name) return static_cast<StopReason>(r);
+  fail("stop reason '", std::string(name), "' is unknown");
+}
+
 CmaesParameters cmaes_parameters(int n, int lambda, int mu, bool active) {
   require(n >= 1, "cmaes_parameters: dimension n = ", n, " must be >= 1");
   require(lambda >= 2, "cmaes_parameters: population lambda = ", lambda, " must be >= 2");

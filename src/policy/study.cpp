@@ -1,15 +1,9 @@
 #include "hemline/policy/study.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <fstream>
 #include <map>
-#include <mutex>
 #include <sstream>
-#include <thread>
 
 #include "hemline/core/error.hpp"
 #include "hemline/core/hash.hpp"
@@ -156,178 +150,36 @@ std::vector<StudyVariant> figure_6_8_variants() {
   return v;
 }
 
-std::vector<VariantResult> run_study(const std::vector<StudyVariant>& variants,
-                                     const ToyGeometry& geometry, const StudyOptions& options) {
-  require(options.sessions >= 1, "run_study: sessions = ", options.sessions, " must be >= 1");
-  require(options.threads >= 0, "run_study: threads = ", options.threads, " must be >= 0");
-  require(!variants.empty(), "run_study: no variants");
-  validate(geometry);
-  // Unique keys (a setting that appears in several panels runs once).
-  std::vector<std::string> keys;
-  std::map<std::string, int> key_index;
-  std::vector<const LearnerSettings*> key_settings;
-  for (const auto& v : variants) {
-    validate(v.settings);
-    const std::string k = v.key();
-    if (key_index.emplace(k, static_cast<int>(keys.size())).second) {
-      keys.push_back(k);
-      key_settings.push_back(&v.settings);
-    }
-  }
-  const int nk = static_cast<int>(keys.size());
-  const int sessions = options.sessions;
-  std::vector<std::vector<SessionResult>> res(nk, std::vector<SessionResult>(sessions));
-  std::vector<std::vector<char>> done(nk, std::vector<char>(sessions, 0));
-  std::string fingerprint_text = geometry_text(geometry);
-  for (const auto& k : keys) fingerprint_text += "\n" + k;
-  const std::string fingerprint = to_message(std::hex, fnv1a(fingerprint_text));
+std::string to_text(const ToyGeometry& g) {
+  return geometry_text(g);
+}
 
-  // Resume.
-  std::ofstream csv;
-  std::filesystem::path csv_path;
-  if (!options.out.empty()) {
-    std::filesystem::create_directories(options.out);
-    csv_path = options.out / "sessions.csv";
-    std::string valid;  // the complete lines to keep
-    if (std::filesystem::exists(csv_path)) {
-      std::ifstream in(csv_path, std::ios::binary);
-      std::stringstream ss;
-      ss << in.rdbuf();
-      const std::string text = ss.str();
-      std::size_t pos = 0;
-      int line_no = 0;
-      while (pos < text.size()) {
-        const std::size_t nl = text.find('\n', pos);
-        if (nl == std::string::npos) break;  // truncated last line (interrupted write): dropped
-        const std::string line = text.substr(pos, nl - pos);
-        pos = nl + 1;
-        ++line_no;
-        auto bad = [&](const std::string& why) {
-          fail("run_study: resume file ", csv_path.string(), " line ", line_no, ": ", why);
-        };
-        if (line_no == 1) {
-          if (line != "# hemline policy study v1") bad("not a hemline study file");
-        } else if (line_no == 2) {
-          if (line != "# fingerprint " + fingerprint)
-            bad(to_message("written by another study ('", line, "', this study has fingerprint ",
-                           fingerprint, "): use another --out directory"));
-        } else if (line_no == 3) {
-          if (line != "variant,session,solved,episodes,stop") bad("unexpected header");
-        } else {
-          std::stringstream ls(line);
-          std::string key, session, solved, episodes, stop;
-          if (!std::getline(ls, key, ',') || !std::getline(ls, session, ',') ||
-              !std::getline(ls, solved, ',') || !std::getline(ls, episodes, ',') ||
-              !std::getline(ls, stop))
-            bad("expected 5 comma-separated fields");
-          const auto it = key_index.find(key);
-          if (it == key_index.end()) bad("variant '" + key + "' is not part of this study");
-          char* end = nullptr;
-          const long si = std::strtol(session.c_str(), &end, 10);
-          if (*end || si < 0) bad("session '" + session + "' is not an index");
-          const long ep = std::strtol(episodes.c_str(), &end, 10);
-          if (*end || ep < 0) bad("episodes '" + episodes + "' is not a count");
-          if (solved != "0" && solved != "1") bad("solved must be 0 or 1");
-          if (si < sessions) {
-            auto& r = res[it->second][si];
-            r.solved = solved == "1";
-            r.episodes = static_cast<int>(ep);
-            done[it->second][si] = 1;
-          }
-        }
-        valid += line + "\n";
-      }
-    }
-    if (valid.empty())
-      valid = "# hemline policy study v1\n# fingerprint " + fingerprint +
-              "\nvariant,session,solved,episodes,stop\n";
-    std::ofstream(csv_path, std::ios::binary | std::ios::trunc) << valid;
-    csv.open(csv_path, std::ios::binary | std::ios::app);
-    require(static_cast<bool>(csv), "run_study: cannot write ", csv_path.string());
-  }
+std::uint64_t session_seed(const StudyVariant& v, int session) {
+  return splitmix64(fnv1a(v.key()) ^ splitmix64(static_cast<std::uint64_t>(session)));
+}
 
-  std::vector<std::pair<int, int>> todo;
-  for (int s = 0; s < sessions; ++s)
-    for (int k = 0; k < nk; ++k)
-      if (!done[k][s]) todo.emplace_back(k, s);
-  const long total = static_cast<long>(nk) * sessions;
-  std::atomic<long> next{0}, finished{total - static_cast<long>(todo.size())};
-  std::mutex mu;
-  std::condition_variable cv;
-  std::string pending;
-  std::exception_ptr error;
-  const int threads = options.threads > 0
-                          ? options.threads
-                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  auto worker = [&] {
-    try {
-      while (true) {
-        const long t = next.fetch_add(1);
-        if (t >= static_cast<long>(todo.size())) break;
-        const auto [k, s] = todo[t];
-        const std::uint64_t seed =
-            splitmix64(fnv1a(keys[k]) ^ splitmix64(static_cast<std::uint64_t>(s)));
-        const SessionResult r = run_session(geometry, *key_settings[k], seed);
-        std::lock_guard lock(mu);
-        res[k][s] = r;
-        pending += to_message(keys[k], ",", s, ",", r.solved ? 1 : 0, ",", r.episodes, ",",
-                              to_string(r.stop), "\n");
-        ++finished;
-      }
-    } catch (...) {
-      std::lock_guard lock(mu);
-      if (!error) error = std::current_exception();
-      next = static_cast<long>(todo.size());
-    }
-    cv.notify_all();
-  };
-  std::vector<std::thread> pool;
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
-  auto flush = [&] {
-    std::string out;
-    {
-      std::lock_guard lock(mu);
-      out.swap(pending);
-    }
-    if (csv.is_open() && !out.empty()) csv << out << std::flush;
-  };
-  while (true) {
-    {
-      std::unique_lock lock(mu);
-      cv.wait_for(lock, std::chrono::milliseconds(500));
-    }
-    flush();
-    if (options.progress) options.progress(finished.load(), total);
-    if (finished.load() >= total || error) break;
+VariantResult summarize_variant(const StudyVariant& v, std::vector<SessionResult> sessions) {
+  require(!sessions.empty(), "summarize_variant: no sessions of '", v.label, "'");
+  VariantResult vr;
+  vr.variant = v;
+  vr.sessions = std::move(sessions);
+  const int limit = v.settings.episode_limit;
+  const double n = static_cast<double>(vr.sessions.size());
+  std::vector<int> counts(limit + 1, 0), solved_eps;
+  for (const auto& r : vr.sessions) {
+    if (!r.solved) continue;
+    solved_eps.push_back(r.episodes);
+    ++counts[std::min(r.episodes, limit)];
   }
-  for (auto& t : pool) t.join();
-  flush();
-  if (error) std::rethrow_exception(error);
-
-  std::vector<VariantResult> out;
-  for (const auto& v : variants) {
-    const int k = key_index.at(v.key());
-    VariantResult vr;
-    vr.variant = v;
-    vr.sessions = res[k];
-    const int limit = v.settings.episode_limit;
-    std::vector<int> counts(limit + 1, 0), solved_eps;
-    for (const auto& r : vr.sessions) {
-      if (!r.solved) continue;
-      solved_eps.push_back(r.episodes);
-      ++counts[std::min(r.episodes, limit)];
-    }
-    vr.solved_after.resize(limit + 1);
-    int acc = 0;
-    for (int e = 0; e <= limit; ++e) {
-      acc += counts[e];
-      vr.solved_after[e] = static_cast<double>(acc) / sessions;
-    }
-    vr.solved_share = vr.solved_after.back();
-    vr.median_episodes = median_of(solved_eps);
-    out.push_back(std::move(vr));
+  vr.solved_after.resize(limit + 1);
+  int acc = 0;
+  for (int e = 0; e <= limit; ++e) {
+    acc += counts[e];
+    vr.solved_after[e] = static_cast<double>(acc) / n;
   }
-  return out;
+  vr.solved_share = vr.solved_after.back();
+  vr.median_episodes = median_of(solved_eps);
+  return vr;
 }
 
 std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {

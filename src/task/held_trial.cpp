@@ -2,88 +2,576 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "hemline/core/error.hpp"
 #include "hemline/core/hash.hpp"
 #include "hemline/core/polyline.hpp"
+#include "hemline/detect/look.hpp"
+#include "hemline/filter/self_filter.hpp"
+#include "hemline/sim/cell.hpp"
 #include "hemline/sim/workcell.hpp"
-#include "hemline/vision/depth_edges.hpp"
+#include "json_fields.hpp"
 
 namespace hemline::task {
+
+using robot::Hand;
+using robot::HandPosture;
+
+template <class S, class V>
+requires std::is_same_v<std::remove_const_t<S>, HeldTrialSettings>
+void visit_fields(S& s, V&& v) {
+  v("kind", s.kind);
+  v("dims", s.dims);
+  v("spacing", s.spacing);
+  v("opening", s.opening);
+  v("drop_height", s.drop_height);
+  v("position_jitter", s.position_jitter);
+  v("drop_center", s.drop_center);
+  v("settle_s", s.settle_s);
+  v("table_cut_m", s.table_cut_m);
+  v("grasp_reach_m", s.grasp_reach_m);
+  v("grasp_touched_layer", s.grasp_touched_layer);
+  v("finger_span_m", s.finger_span_m);
+  v("cloth_contact", s.cloth_contact);
+  v("camera_azimuth_deg", s.camera_azimuth_deg);
+  v("camera_elevation_deg", s.camera_elevation_deg);
+  v("camera_distance_m", s.camera_distance_m);
+  v("camera_target", s.camera_target);
+  v("initial", s.initial);
+  v("hold_position", s.hold_position);
+  v("face_turn_deg", s.face_turn_deg);
+  v("hold_settle_s", s.hold_settle_s);
+  v("held", s.held);
+  v("roi_half_px", s.roi_half_px);
+  v("depth_window_m", s.depth_window_m);
+  v("detect_frames", s.detect_frames);
+  v("average_frames", s.average_frames);
+  v("detect_retries", s.detect_retries);
+  v("retry_turn_deg", s.retry_turn_deg);
+  v("retry_shake_m", s.retry_shake_m);
+  v("retry_shake_s", s.retry_shake_s);
+  v("look_agreement_m", s.look_agreement_m);
+  v("consensus_frames", s.consensus_frames);
+  v("look_min_frames", s.look_min_frames);
+  v("boundary", s.boundary);
+  v("boundary_standoff_m", s.boundary_standoff_m);
+  v("boundary_reach_check", s.boundary_reach_check);
+  v("free_approach", s.free_approach);
+  v("rim_tolerance_m", s.rim_tolerance_m);
+  v("collapsed_openness", s.collapsed_openness);
+  v("edge_on_facing", s.edge_on_facing);
+  v("rim_reach_m", s.rim_reach_m);
+  v("release_s", s.release_s);
+}
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kFramePeriod = 1.0 / 15;
+/// The Kinect's frames of a look (15 Hz, every second of its 30 Hz frames).
+constexpr double kFramePeriodS = 1.0 / 15;
+// The trial's motions and the time each takes (s).
+constexpr double kOpenHandS = 0.1;          ///< a hand opens to the pre-grasp posture
+constexpr double kCloseHandS = 0.3;         ///< a hand closes on the fabric
+constexpr double kPreGraspMoveS = 2.0;      ///< initial grasp: home → pre-grasp (5 cm above Q)
+constexpr double kGraspMoveS = 0.8;         ///< … pre-grasp → grasp
+constexpr double kPostGraspMoveS = 2.5;     ///< … grasp → post-grasp pose (the garment lifted)
+constexpr double kTurnS = 1.5;              ///< a re-presentation's turn about the vertical
+constexpr double kApproachMoveS = 2.5;      ///< boundary grasp: home → stand-off
+constexpr double kBoundaryPreGraspS = 0.8;  ///< … stand-off → pre-grasp
+constexpr double kBoundaryGraspS = 1.0;     ///< … pre-grasp → grasp (7 cm along a)
+/// A motion is waited for at most its duration plus this.
+constexpr double kMotionSlackS = 5.0;
+/// Self-filter paddings: the garment segment drops points within 2 cm of the robot; the
+/// detector's mask takes points within 1.5 cm, grown by 2 px.
+constexpr double kSegmentRobotPaddingM = 0.02;
+constexpr double kMaskRobotPaddingM = 0.015;
+constexpr int kMaskGrowPx = 2;
+/// The garment segment stays this far inside the table's edges.
+constexpr double kTableMarginM = 0.02;
 
-// The robot self-filter (thesis 4.1.2): inside one of its link primitives, padded.
-bool on_robot(const std::vector<robot::Primitive>& links, const Eigen::Vector3d& p,
-              double padding) {
-  for (const auto& prim : links)
-    if (prim.contains(p, padding)) return true;
-  return false;
-}
-
-struct Runner {
-  const HeldTrialSettings& s;
-  sim::Workcell& w;
+/// The trial's robot moves: each waits until the motion ended; false (event recorded) if the
+/// robot refused it or it stopped early.
+struct Motions {
+  robot::Robot& robot;
   HeldTrial& t;
-  int opening = 0;
-
-  const sim::GarmentState& g() const { return w.garments().front(); }
-
-  std::vector<Eigen::Vector3d> truth_rim() const {
-    std::vector<Eigen::Vector3d> r;
-    for (int i : g().garment.openings[static_cast<std::size_t>(opening)].loop)
-      r.push_back(g().cloth->positions()[static_cast<std::size_t>(i)]);
-    return r;
-  }
-  double rim_rest_length() const {
-    const auto& loop = g().garment.openings[static_cast<std::size_t>(opening)].loop;
-    const auto& V = g().garment.mesh.vertices;
-    double L = 0;
-    for (std::size_t i = 0; i < loop.size(); ++i)
-      L += (V[static_cast<std::size_t>(loop[(i + 1) % loop.size()])] -
-            V[static_cast<std::size_t>(loop[i])])
-               .norm();
-    return L;
-  }
-  bool lifted() const {
-    for (const auto& p : g().cloth->positions())
-      if (p.z() < 0.02) return false;
-    return true;
-  }
-  bool holding(robot::Hand h) const {
-    for (const auto& gr : w.grasps(h))
-      if (g().cloth->grasp_status(gr.grasp).active) return true;
-    return false;
-  }
-  // Moves and waits; false (event recorded) if refused or stopped early.
-  /// free: a joint-space move (move_hand_free), else the straight line.
-  bool move(robot::Hand h, const Eigen::Isometry3d& X, double duration, const std::string& what,
+  bool move(Hand h, const Eigen::Isometry3d& X, double duration, const std::string& what,
             bool free = false) {
     const robot::MotionResult r =
-        free ? w.robot().move_hand_free(h, X, duration) : w.robot().move_hand(h, X, duration);
+        free ? robot.move_hand_free(h, X, duration) : robot.move_hand(h, X, duration);
     if (!r.accepted) {
       t.events.push_back(what + ": refused (" + r.message + ")");
       return false;
     }
-    w.settle_motions(duration + 5.0);
-    const std::string err = w.robot().motion_error(h);
+    robot.wait_motions(duration + kMotionSlackS);
+    const std::string err = robot.motion_error(h);
     if (!err.empty()) {
       t.events.push_back(what + ": stopped (" + err + ")");
       return false;
     }
     return true;
   }
-  void posture(robot::Hand h, robot::HandPosture p, double wait) {
-    w.robot().set_posture(h, p);
-    w.step(wait);
+  void posture(Hand h, HandPosture p, double wait) {
+    robot.set_posture(h, p);
+    robot.wait(wait);
   }
 };
 
+/// What the detection stage hands the boundary grasp: the hands and the post-grasp pose.
+struct Hold {
+  Hand holding = Hand::Left, free = Hand::Right;
+  Eigen::Isometry3d post = Eigen::Isometry3d::Identity();
+  double expected_length_m = 0;
+};
+
+// --- initial grasp (4.3.1) ---
+std::optional<Hold> initial_stage(const HeldTrialSettings& s, HeldCell& cell,
+                                  HeldTrialScorer* scorer, std::uint64_t seed, bool keep_frame,
+                                  HeldTrial& t) {
+  Motions m{cell.robot, t};
+  auto failed = [&](InitialFailure f) {
+    t.initial_failure = f;
+    return std::nullopt;
+  };
+  cell.robot.wait(s.settle_s);
+  const Frame frame = cell.camera.capture(splitmix64(seed + 101));
+  if (keep_frame) t.initial_capture = frame;
+  // The garment segment (thesis 4.1.2): above the table (3σ of the Kinect's noise there),
+  // within its bounds, and not the robot (the self-filter).
+  std::vector<Eigen::Vector3d> candidates;
+  const Eigen::Vector2d half = cell.table_half_size;
+  for (const auto& p : frame.cloud.xyz()) {
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3d q = p.cast<double>();
+    if (q.z() <= s.table_cut_m || std::abs(q.x()) >= half.x() - kTableMarginM ||
+        std::abs(q.y()) >= half.y() - kTableMarginM)
+      continue;
+    candidates.push_back(q);
+  }
+  const std::vector<robot::Primitive> links = cell.robot.collision_primitives();
+  const std::vector<std::uint8_t> on_robot =
+      filter::robot_points(candidates, filter::RobotVolume(links, kSegmentRobotPaddingM));
+  std::vector<Eigen::Vector3d> pts;
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    if (!on_robot[i]) pts.push_back(candidates[i]);
+  if (pts.size() < 10) {
+    t.events.push_back("initial: only " + std::to_string(pts.size()) + " garment points");
+    return failed(InitialFailure::NoGraspPoint);
+  }
+  t.initial = detect::initial_grasp(pts, s.initial);
+  Hold hold;
+  hold.expected_length_m = s.held.expected_length_m;
+  if (scorer) {
+    const double rest = scorer->choose_opening(t.initial, t.v1_towards_opening);
+    if (hold.expected_length_m == 0) hold.expected_length_m = rest;
+  }
+  if (!t.initial.found) {
+    t.events.push_back("initial: " + t.initial.message);
+    return failed(InitialFailure::NoGraspPoint);
+  }
+  hold.holding = t.initial.hand;
+  hold.free = robot::other(hold.holding);
+  const Hand h1 = hold.holding;
+  m.posture(h1, HandPosture::PreGrasp, kOpenHandS);
+  if (!m.move(h1, t.initial.pre_grasp, kPreGraspMoveS, "pre-grasp") ||
+      !m.move(h1, t.initial.grasp, kGraspMoveS, "grasp"))
+    return failed(InitialFailure::Unreachable);
+  m.posture(h1, HandPosture::Grasp, kCloseHandS);
+  if (!cell.robot.holding(h1)) return failed(InitialFailure::NothingInReach);
+  // Post-grasp: the opening's side faces the camera, turned towards the free hand, at the hold
+  // position on the holding hand's side (y mirrored for the right hand).
+  const Eigen::Vector3d at(s.hold_position.x(),
+                           (h1 == Hand::Left ? 1.0 : -1.0) * s.hold_position.y(),
+                           s.hold_position.z());
+  Eigen::Vector3d face = cell.camera.camera().X_world_camera().translation() - at;
+  face.z() = 0;
+  const double turn = (hold.free == Hand::Left ? 1.0 : -1.0) * s.face_turn_deg * kPi / 180;
+  face = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * face;
+  hold.post = detect::post_grasp_pose(t.initial, at, face);
+  if (!m.move(h1, hold.post, kPostGraspMoveS, "post-grasp"))
+    return failed(InitialFailure::Unreachable);
+  m.posture(h1, HandPosture::PostGrasp, s.hold_settle_s);
+  if (!cell.robot.holding(h1)) return failed(InitialFailure::Dropped);
+  if (scorer && !scorer->garment_lifted()) return failed(InitialFailure::OnTable);
+  t.initial_ok = true;
+  return hold;
+}
+
+/// One look's frames as the camera saw them, the detector's view of each, and (for scoring)
+/// the true rim at each detection frame.
+struct LookCapture {
+  std::vector<detect::LookView> views;
+  std::vector<std::vector<Eigen::Vector3d>> rims;  ///< per detection frame (scored runs)
+  std::vector<Frame> frames;                       ///< per detection frame (kept when asked)
+};
+
+/// The frames of look `look` (the k-th frame overall is captured with noise seed seed + 1000 + k
+/// of the trial), each with its region: the box around the holding hand's image and the depth
+/// window behind it (the last box stays when the hand does not project), the robot's pixels
+/// masked.
+LookCapture capture_look(const HeldTrialSettings& s, HeldCell& cell, HeldTrialScorer* scorer,
+                         std::uint64_t seed, int look, Hand h1, std::optional<PixelBox>& roi,
+                         bool keep_frame) {
+  LookCapture lc;
+  const Camera& cam = cell.camera.camera();
+  const int W = cam.intrinsics().width, H = cam.intrinsics().height;
+  const int per_look = s.average_frames - 1 + s.detect_frames;
+  for (int i = 0; i < per_look; ++i) {
+    cell.robot.wait(kFramePeriodS);
+    const std::uint64_t k = static_cast<std::uint64_t>(look * per_look + i);
+    Frame frame = cell.camera.capture(splitmix64(seed + 1000 + k));
+    detect::LookView& view = lc.views.emplace_back();
+    view.depth = frame.depth;
+    view.camera = cam;
+    if (i < s.average_frames - 1) continue;  // averaged only
+    const Eigen::Vector3d hand = cell.robot.hand_pose(h1).translation();
+    const Eigen::Vector2d uv = cam.project_world(hand);
+    if (s.depth_window_m > 0)
+      view.max_depth_m = (cam.X_world_camera().isometry().inverse() * hand).z() + s.depth_window_m;
+    if (uv.allFinite()) {
+      const PixelBox box{std::clamp(static_cast<int>(uv.x()) - s.roi_half_px, 0, W - 1),
+                         std::clamp(static_cast<int>(uv.y()) - s.roi_half_px / 3, 0, H - 1),
+                         std::clamp(static_cast<int>(uv.x()) + s.roi_half_px, 1, W),
+                         std::clamp(static_cast<int>(uv.y()) + 2 * s.roi_half_px, 1, H)};
+      if (!box.empty()) roi = box;
+    }
+    view.roi = roi;
+    // Self-filter (thesis 4.1.2): the robot's pixels are not the garment.
+    filter::RobotPixelOptions po;
+    po.region = roi;
+    po.grow_px = kMaskGrowPx;
+    view.exclude = filter::robot_pixels(
+        frame.cloud, filter::RobotVolume(cell.robot.collision_primitives(), kMaskRobotPaddingM),
+        po);
+    if (scorer) lc.rims.push_back(scorer->rim());
+    if (keep_frame) lc.frames.push_back(std::move(frame));
+  }
+  return lc;
+}
+
+/// The detection stage's answer: the detection scored as the trial's and the frame it came from.
+struct Answer {
+  detect::HeldDetection detection;
+  std::vector<Eigen::Vector3d> rim;
+  std::optional<Frame> frame;
+};
+
+// --- detection (4.3.2): looks until one is taken, feeding the boundary grasp planner (4.3.3) ---
+Answer detection_stage(const HeldTrialSettings& s, HeldCell& cell, HeldTrialScorer* scorer,
+                       std::uint64_t seed, bool keep_frame, const Hold& hold, HeldTrial& t) {
+  Motions m{cell.robot, t};
+  const Hand h1 = hold.holding, h2 = hold.free;
+  detect::HeldOptions ho = s.held;
+  ho.expected_length_m = hold.expected_length_m;
+  const Eigen::Vector3d cam_pos = cell.camera.camera().X_world_camera().translation();
+  const Eigen::Vector3d base = cell.robot.base_pose().translation();
+  const Eigen::Vector3d robot_point(base.x(), base.y(), s.hold_position.z());
+  detect::BoundaryGraspPlanner planner(h2, robot_point, cam_pos, s.boundary);
+  auto reachable = [&](const detect::BoundaryGrasp& g) {
+    Eigen::Isometry3d before = g.pre_grasp;
+    before.translation() -= s.boundary_standoff_m * g.approach;
+    return cell.robot.reachable(h2, before) && cell.robot.reachable(h2, g.pre_grasp) &&
+           cell.robot.reachable(h2, g.grasp);
+  };
+  std::function<bool(const detect::BoundaryGrasp&)> feasible;
+  if (s.boundary_reach_check) feasible = reachable;
+  const detect::LookOptions lo{s.average_frames, s.look_agreement_m, s.consensus_frames};
+  std::vector<double> times;
+  std::optional<PixelBox> roi = s.held.roi;
+  Answer answer;
+  for (int look = 0; look <= s.detect_retries; ++look) {
+    if (look > 0) {
+      // A re-presentation: shake, then turn the hold about the vertical by ±retry_turn_deg,
+      // ±2·… in turn, settle; a turn the arm cannot make skips the look.
+      const double angle =
+          (look % 2 == 1 ? 1.0 : -1.0) * ((look + 1) / 2) * s.retry_turn_deg * kPi / 180;
+      Eigen::Isometry3d turned = hold.post;
+      turned.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()) * hold.post.linear();
+      if (s.retry_shake_m > 0) {
+        Eigen::Isometry3d up = cell.robot.hand_pose(h1);
+        up.translation().z() += s.retry_shake_m;
+        const Eigen::Isometry3d down = cell.robot.hand_pose(h1);
+        if (m.move(h1, up, s.retry_shake_s, "shake up"))
+          m.move(h1, down, s.retry_shake_s, "shake down");
+      }
+      if (!m.move(h1, turned, kTurnS, "re-presentation")) continue;
+      cell.robot.wait(s.hold_settle_s);
+      t.looks = look + 1;
+    }
+    LookCapture lc = capture_look(s, cell, scorer, seed, look, h1, roi, keep_frame);
+    detect::Look L = detect::look(lc.views, ho, lo, &planner, feasible);
+    for (std::size_t i = 0; i < L.frames.size(); ++i) {
+      const detect::HeldDetection& det = L.frames[i].detection;
+      times.push_back(det.total_ms);
+      HeldTrial::LookFrame& lf = t.frames.emplace_back();
+      lf.look = look;
+      lf.frame = static_cast<int>(i);
+      lf.ok = det.status == detect::HeldStatus::Ok;
+      if (!lf.ok) continue;
+      lf.length_m = det.length_m;
+      lf.convex_ratio = det.convex_ratio;
+      if (scorer) {
+        lf.rim_error_m = mean_distance_to_closed_polyline(det.abcm_points, lc.rims[i]);
+        lf.rim_coverage_m = mean_distance_to_closed_polyline(lc.rims[i], det.abcm_points);
+      }
+      const detect::LoopShape sh = detect::loop_shape(det.abcm_points, cam_pos);
+      lf.openness = sh.openness;
+      lf.facing = sh.facing;
+      lf.agreement_m = L.frames[i].agreement_m;
+    }
+    t.frames_ok = L.found;
+    t.support = static_cast<int>(L.agreeing.size());
+    if (L.grasp) t.boundary = *L.grasp;
+    const std::size_t a = static_cast<std::size_t>(L.answer);
+    t.detection_frame = L.answer;
+    answer.detection = std::move(L.frames[a].detection);
+    answer.rim = scorer ? std::move(lc.rims[a]) : std::vector<Eigen::Vector3d>{};
+    answer.frame.reset();
+    if (keep_frame) answer.frame = std::move(lc.frames[a]);
+    if (L.found > 0 && t.support >= s.look_min_frames) break;
+  }
+  std::sort(times.begin(), times.end());
+  t.detect_ms = times.empty() ? 0 : times[times.size() / 2];
+  t.search_complete = answer.detection.search_complete;
+  t.detection_message = answer.detection.message;
+  t.selected_candidate = answer.detection.selected;
+  return answer;
+}
+
+/// Scores the detection stage's answer against the true rim; true if it is the rim.
+bool score_detection(const HeldTrialSettings& s, const HeldCell& cell,
+                     const HeldTrialScorer& scorer, const Answer& answer, HeldTrial& t) {
+  const detect::HeldDetection& used = answer.detection;
+  const std::vector<Eigen::Vector3d>& rim = answer.rim;
+  t.rim_visible = scorer.rim_visible();
+  if (used.status == detect::HeldStatus::Ok) {
+    t.rim_error_m = mean_distance_to_closed_polyline(used.abcm_points, rim);
+    t.rim_coverage_m = mean_distance_to_closed_polyline(rim, used.abcm_points);
+  }
+  for (const auto& c : used.candidates) {
+    HeldTrial::CandidateScore& sc = t.candidates.emplace_back();
+    sc.length_m = c.length_m;
+    sc.convex_ratio = c.convex_ratio;
+    sc.facing = c.facing;
+    sc.length_ok = c.length_ok;
+    if (!c.length_ok || c.points.empty()) continue;
+    sc.rim_error_m = mean_distance_to_closed_polyline(c.points, rim);
+    sc.rim_coverage_m = mean_distance_to_closed_polyline(rim, c.points);
+  }
+  const detect::LoopShape sh =
+      detect::loop_shape(rim, cell.camera.camera().X_world_camera().translation());
+  t.rim_openness = sh.openness;
+  t.rim_facing = sh.facing;
+  auto failed = [&](DetectionFailure f) {
+    if (t.rim_visible < 0.5) {
+      t.detection_failure = DetectionFailure::Occluded;
+      return false;
+    }
+    t.detection_failure = f;
+    t.rim_view = t.rim_openness < s.collapsed_openness ? RimView::Collapsed
+                 : t.rim_facing < s.edge_on_facing     ? RimView::EdgeOn
+                                                       : RimView::Open;
+    return false;
+  };
+  if (used.status == detect::HeldStatus::NoCycle) return failed(DetectionFailure::NoCycle);
+  if (used.status == detect::HeldStatus::NoMatch) return failed(DetectionFailure::NoMatch);
+  if (t.rim_error_m > s.rim_tolerance_m || t.rim_coverage_m > s.rim_tolerance_m)
+    return failed(DetectionFailure::FalsePositive);
+  return true;
+}
+
+// --- boundary grasp (4.3.3) by the other hand ---
+void boundary_stage(const HeldTrialSettings& s, HeldCell& cell, HeldTrialScorer* scorer,
+                    const Hold& hold, HeldTrial& t) {
+  Motions m{cell.robot, t};
+  const Hand h1 = hold.holding, h2 = hold.free;
+  auto failed = [&](BoundaryFailure f) { t.boundary_failure = f; };
+  if (!t.boundary.found) return failed(BoundaryFailure::NoSegment);
+  const detect::BoundaryGrasp& bg = t.boundary;
+  Eigen::Isometry3d before = bg.pre_grasp;
+  before.translation() -= s.boundary_standoff_m * bg.approach;
+  m.posture(h2, HandPosture::PreGrasp, kOpenHandS);
+  if (!m.move(h2, before, kApproachMoveS, "boundary approach", s.free_approach) ||
+      !m.move(h2, bg.pre_grasp, kBoundaryPreGraspS, "boundary pre-grasp") ||
+      !m.move(h2, bg.grasp, kBoundaryGraspS, "boundary grasp"))
+    return failed(BoundaryFailure::Unreachable);
+  if (scorer) t.grasp_nearest_m = scorer->nearest_particle(cell.robot.hand_pose(h2));
+  m.posture(h2, HandPosture::Grasp, kCloseHandS);
+  if (!cell.robot.holding(h2)) return failed(BoundaryFailure::Missed);
+  if (scorer) {
+    t.grasp_rim_distance_m = scorer->grasp_rim_distance(h2);
+    if (t.grasp_rim_distance_m > s.rim_reach_m) return failed(BoundaryFailure::FarFromRim);
+  }
+  m.posture(h1, HandPosture::PreGrasp, s.release_s);
+  if (!cell.robot.holding(h2)) return failed(BoundaryFailure::Dropped);
+  t.boundary_ok = true;
+}
+
+/// The workcell's truth for one garment trial.
+class WorkcellScorer final : public HeldTrialScorer {
+ public:
+  WorkcellScorer(const sim::Workcell& w, const sim::CellCamera& camera, const std::string& opening)
+      : w_(w), camera_(camera) {
+    const auto& openings = g().garment.openings;
+    if (!opening.empty()) {
+      opening_ = -1;
+      for (std::size_t i = 0; i < openings.size(); ++i)
+        if (openings[i].name == opening) opening_ = static_cast<int>(i);
+      require(opening_ >= 0, "run_held_trial: the garment has no opening '", opening, "'");
+      fixed_ = true;
+    }
+  }
+  double choose_opening(const detect::InitialGrasp& ig, bool& towards) override {
+    const auto& openings = g().garment.openings;
+    if (!fixed_) {  // the opening v₁ points to
+      double best = -std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < openings.size(); ++i) {
+        const double a = (w_.garment_point(g().name, openings[i].name) - ig.mean).dot(ig.v1);
+        if (a > best) best = a, opening_ = static_cast<int>(i);
+      }
+    }
+    const Eigen::Vector3d to_open = w_.garment_point(g().name, loop_name()) - ig.mean;
+    towards = to_open.head<2>().dot(ig.v1.head<2>()) > 0;
+    double L = 0;
+    const auto& loop = this->loop();
+    const auto& V = g().garment.mesh.vertices;
+    for (std::size_t i = 0; i < loop.size(); ++i)
+      L += (V[static_cast<std::size_t>(loop[(i + 1) % loop.size()])] -
+            V[static_cast<std::size_t>(loop[i])])
+               .norm();
+    return L;
+  }
+  bool garment_lifted() const override {
+    for (const auto& p : g().cloth->positions())
+      if (p.z() < 0.02) return false;
+    return true;
+  }
+  std::vector<Eigen::Vector3d> rim() const override {
+    std::vector<Eigen::Vector3d> r;
+    for (int i : loop()) r.push_back(g().cloth->positions()[static_cast<std::size_t>(i)]);
+    return r;
+  }
+  double rim_visible() const override {
+    const sim::RenderResult& truth = camera_.last_truth();
+    std::set<std::uint32_t> seen;
+    const std::size_t n = static_cast<std::size_t>(truth.element_id.width()) *
+                          static_cast<std::size_t>(truth.element_id.height());
+    for (std::size_t i = 0; i < n; ++i)
+      if (truth.object_id.data()[i] == g().object_id) seen.insert(truth.element_id.data()[i]);
+    int vis = 0;
+    for (int i : loop()) vis += seen.count(static_cast<std::uint32_t>(i + 1)) > 0;
+    return static_cast<double>(vis) / static_cast<double>(loop().size());
+  }
+  double nearest_particle(const Eigen::Isometry3d& X) const override {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& x : g().cloth->positions())
+      d = std::min(d, sim::pinch_distance(X, w_.scene().finger_span, x));
+    return d;
+  }
+  double grasp_rim_distance(Hand hand) const override {
+    const auto& V = g().garment.mesh.vertices;
+    double near = std::numeric_limits<double>::infinity();
+    for (const auto& held : w_.grasps(hand))
+      for (int i :
+           w_.garments()[static_cast<std::size_t>(held.garment)].cloth->grasp_particles(held.grasp))
+        for (int j : loop())
+          near = std::min(near,
+                          (V[static_cast<std::size_t>(i)] - V[static_cast<std::size_t>(j)]).norm());
+    return near;
+  }
+  double time() const override { return w_.time(); }
+
+ private:
+  const sim::GarmentState& g() const { return w_.garments().front(); }
+  const std::vector<int>& loop() const {
+    return g().garment.openings[static_cast<std::size_t>(opening_)].loop;
+  }
+  const std::string& loop_name() const {
+    return g().garment.openings[static_cast<std::size_t>(opening_)].name;
+  }
+  const sim::Workcell& w_;
+  const sim::CellCamera& camera_;
+  int opening_ = 0;
+  bool fixed_ = false;
+};
+
 }  // namespace
+
+const char* to_string(InitialFailure f) {
+  switch (f) {
+    case InitialFailure::None:
+      return "";
+    case InitialFailure::NoGraspPoint:
+      return "no_grasp_point";
+    case InitialFailure::Unreachable:
+      return "unreachable";
+    case InitialFailure::NothingInReach:
+      return "nothing_in_reach";
+    case InitialFailure::Dropped:
+      return "dropped";
+    case InitialFailure::OnTable:
+      return "on_table";
+  }
+  return "?";
+}
+
+const char* to_string(BoundaryFailure f) {
+  switch (f) {
+    case BoundaryFailure::None:
+      return "";
+    case BoundaryFailure::NoSegment:
+      return "no_segment";
+    case BoundaryFailure::Unreachable:
+      return "unreachable";
+    case BoundaryFailure::Missed:
+      return "missed";
+    case BoundaryFailure::FarFromRim:
+      return "far_from_rim";
+    case BoundaryFailure::Dropped:
+      return "dropped";
+  }
+  return "?";
+}
+
+std::string detection_failure_name(const HeldTrial& t) {
+  std::string what;
+  switch (t.detection_failure) {
+    case DetectionFailure::None:
+      return "";
+    case DetectionFailure::Occluded:
+      return "occluded";
+    case DetectionFailure::NoCycle:
+      what = "no_cycle";
+      break;
+    case DetectionFailure::NoMatch:
+      what = "no_match";
+      break;
+    case DetectionFailure::FalsePositive:
+      what = "false_positive";
+      break;
+  }
+  switch (t.rim_view) {
+    case RimView::Open:
+      return what;
+    case RimView::Collapsed:
+      return "collapsed_" + what;
+    case RimView::EdgeOn:
+      return "edge_on_" + what;
+  }
+  return what;
+}
+
+detect::HeldOptions HeldTrialSettings::held_trial_detector() {
+  detect::HeldOptions h;
+  h.edges.normal_range = 3;
+  h.edges.threshold = 0.8;
+  h.length_tolerance = 0.25;
+  h.min_facing = 0.2;
+  h.depth_radius = 4;
+  return h;
+}
 
 void HeldTrialSettings::validate() const {
   const std::string who = "HeldTrialSettings";
@@ -135,11 +623,14 @@ void HeldTrialSettings::validate() const {
 HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
   HeldTrialSettings s;
   s.kind = kind;
-  // A garment 1.3–1.5 m from the Kinect: normals over ±3 px and a cosine threshold of 0.8 (a
-  // sweep over 10 knit-cap trials: 40 % detected vs 0–30 % for ±2 px / 0.89, ±4 px).
-  s.held.edges.normal_range = 3;
-  s.held.edges.threshold = 0.8;
-  if (kind == sim::GarmentKind::KnitCap) s.dims = {{"height", 0.30}};
+  if (kind == sim::GarmentKind::KnitCap) return s;
+  // The thesis's selection for the other kinds (the knit cap's tighter length test, facing test
+  // and depths along the cycle are for it alone).
+  const detect::HeldOptions plain;
+  s.held.length_tolerance = plain.length_tolerance;
+  s.held.min_facing = plain.min_facing;
+  s.held.depth_radius = plain.depth_radius;
+  s.dims.clear();
   // The T-shirt-like garment: a child's short-sleeved shirt (the default sweater is an adult's,
   // 1 m round the chest with 55 cm sleeves: larger than the arms' reach over the table).
   if (kind == sim::GarmentKind::Sweater) {
@@ -156,36 +647,7 @@ HeldTrialSettings held_trial_settings(sim::GarmentKind kind) {
     s.hold_position.z() = kind == sim::GarmentKind::Stocking ? 0.6 : 0.45;
     s.camera_target.z() = s.hold_position.z() - 0.3;
   }
-  s.initial.opening_end =
-      kind == sim::GarmentKind::Stocking ? detect::OpeningEnd::Narrower : detect::OpeningEnd::Wider;
-  // The knit cap (the thesis's evaluation garment): the trial knows the opening's rest length, so
-  // its length test is tighter than the detector's generic ±50 %: the commonest false positive, a
-  // piece of the rim 0.26–0.33 m long (of 0.5 m), fails it, and the robot looks again from a
-  // turned hold (+45°, −45°, +90°, −90°). Measured (seeds 1–150): 92/150 overall with one look at
-  // ±50 %, 106/150 so (the looks then unshaken).
-  // And, since it looks again, only cycles whose points face the camera (|cos| ≥ 0.2, within 78°
-  // of facing it): an edge-on cycle is most often a near rim joined to a far fold, and the next
-  // look may show the rim. Seeds 1–150: 116/150 against 109 without the test. With one look a
-  // rejection leaves nothing: seeds 1–50, stocking 27 vs 28, T-shirt-like 6 vs 7 (true rims hanging
-  // nearly edge-on, rejected), leg warmer 1 and glove 0 either way — not for them.
-  // And the 3-D output's depths along the cycle within 2 … 4 px (detect::cycle_depths): the
-  // cycle's thick-edge skeleton runs beside the rim's lip for stretches, where p* within 2 px is
-  // the far surface and the 1 cm points miss the rim. Seeds 1–50 / 51–100 / 101–150: 43 / 37 /
-  // 39 = 119/150 against 40 / 38 / 38 = 116 (the plain nearest pixel within 4 px: 43 / 35 / 38).
-  // Not for the others (seeds 1–50: stocking 28, leg warmer 1, T-shirt-like 6 vs 7, glove 0).
-  // Every garment: up to 4 more looks while none found an opening, each after a shake (lifted
-  // 10 cm and lowered, 0.25 s each way) and a turn: the turn alone leaves the garment hanging in
-  // the folds that hid its rim; shaken, it falls anew. Knit cap seeds 1–50 / 51–100 / 101–150:
-  // 47 / 43 / 45 = 135/150 against 43 / 37 / 39 = 119 with unshaken looks. The others, seeds
-  // 1–50, against one look: stocking 35 vs 28 (seeds 51–100: 25 vs 24), leg warmer 6 vs 1,
-  // T-shirt-like 8 vs 7, glove 1 vs 0 (unshaken looks had cost the stocking 2).
-  s.detect_retries = 4;
-  s.retry_shake_m = 0.1;
-  if (kind == sim::GarmentKind::KnitCap) {
-    s.held.length_tolerance = 0.25;
-    s.held.min_facing = 0.2;
-    s.held.depth_radius = 4;
-  }
+  if (kind == sim::GarmentKind::Stocking) s.initial.opening_end = detect::OpeningEnd::Narrower;
   return s;
 }
 
@@ -218,466 +680,64 @@ sim::SceneDescription held_trial_scene(const HeldTrialSettings& s) {
   return sc;
 }
 
-HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool keep_frame) {
+HeldTrial run_held_trial_on(const HeldTrialSettings& s, HeldCell& cell, HeldTrialScorer* scorer,
+                            std::uint64_t seed, bool keep_frame) {
   s.validate();
+  require(scorer || s.held.expected_length_m > 0,
+          "run_held_trial_on: without a ground truth the opening's length must be given "
+          "(held.expected_length_m > 0)");
   HeldTrial t;
   t.seed = seed;
-  sim::Workcell w(held_trial_scene(s), seed);
-  Runner r{s, w, t};
-  const auto& openings = r.g().garment.openings;
-  if (!s.opening.empty()) {
-    r.opening = -1;
-    for (std::size_t i = 0; i < openings.size(); ++i)
-      if (openings[i].name == s.opening) r.opening = static_cast<int>(i);
-    require(r.opening >= 0, "run_held_trial: the garment has no opening '", s.opening, "'");
-  }
-  const Camera& cam = w.kinect().camera();
-  const Eigen::Vector3d cam_pos = cam.X_world_camera().translation();
+  t.scored = scorer != nullptr;
   auto finish = [&]() -> HeldTrial {
     t.success = t.initial_ok && t.detected && t.boundary_ok;
-    t.sim_s = w.time();
+    if (scorer) t.sim_s = scorer->time();
     return std::move(t);
   };
-
-  // --- initial grasp (4.3.1) ---
-  w.step(s.settle_s);
-  sim::KinectCapture cap;
-  w.capture(splitmix64(seed + 101), cap);
-  if (keep_frame) t.initial_capture = cap;
-  // The garment segment (thesis 4.1.2): above the table (3σ of the Kinect's noise there),
-  // within its bounds, and not the robot (self-filter: its links' primitives, padded 2 cm).
-  std::vector<Eigen::Vector3d> pts;
-  const Eigen::Vector2d half = w.scene().table_half_size;
-  const std::vector<robot::Primitive> robot = w.robot().collision_primitives();
-  for (const auto& p : cap.frame.cloud.xyz()) {
-    if (!p.allFinite()) continue;
-    const Eigen::Vector3d q = p.cast<double>();
-    if (q.z() <= s.table_cut_m || std::abs(q.x()) >= half.x() - 0.02 ||
-        std::abs(q.y()) >= half.y() - 0.02)
-      continue;
-    if (!on_robot(robot, q, 0.02)) pts.push_back(q);
-  }
-  if (pts.size() < 10) {
-    t.initial_failure = "no_grasp_point";
-    t.events.push_back("initial: only " + std::to_string(pts.size()) + " garment points");
-    return finish();
-  }
-  t.initial = detect::initial_grasp(pts, s.initial);
-  if (s.opening.empty()) {  // the opening v₁ points to
-    double best = -std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < openings.size(); ++i) {
-      const double a =
-          (w.garment_point("garment", openings[i].name) - t.initial.mean).dot(t.initial.v1);
-      if (a > best) best = a, r.opening = static_cast<int>(i);
-    }
-  }
-  {
-    const std::string& name = openings[static_cast<std::size_t>(r.opening)].name;
-    const Eigen::Vector3d to_open = w.garment_point("garment", name) - t.initial.mean;
-    t.v1_towards_opening = to_open.head<2>().dot(t.initial.v1.head<2>()) > 0;
-  }
-  if (!t.initial.found) {
-    t.initial_failure = "no_grasp_point";
-    t.events.push_back("initial: " + t.initial.message);
-    return finish();
-  }
-  const robot::Hand h1 = t.initial.hand, h2 = robot::other(h1);
-  r.posture(h1, robot::HandPosture::PreGrasp, 0.1);
-  if (!r.move(h1, t.initial.pre_grasp, 2.0, "pre-grasp") ||
-      !r.move(h1, t.initial.grasp, 0.8, "grasp")) {
-    t.initial_failure = "unreachable";
-    return finish();
-  }
-  r.posture(h1, robot::HandPosture::Grasp, 0.3);
-  if (!r.holding(h1)) {
-    t.initial_failure = "nothing_in_reach";
-    return finish();
-  }
-  // Post-grasp: the opening's side faces the camera, turned towards the free hand.
-  // The hold position on the holding hand's side (y mirrored for the right hand).
-  const Eigen::Vector3d hold(s.hold_position.x(),
-                             (h1 == robot::Hand::Left ? 1.0 : -1.0) * s.hold_position.y(),
-                             s.hold_position.z());
-  Eigen::Vector3d face = cam_pos - hold;
-  face.z() = 0;
-  const double turn = (h2 == robot::Hand::Left ? 1.0 : -1.0) * s.face_turn_deg * kPi / 180;
-  face = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * face;
-  const Eigen::Isometry3d post = detect::post_grasp_pose(t.initial, hold, face);
-  if (!r.move(h1, post, 2.5, "post-grasp")) {
-    t.initial_failure = "unreachable";
-    return finish();
-  }
-  r.posture(h1, robot::HandPosture::PostGrasp, s.hold_settle_s);
-  if (!r.holding(h1)) {
-    t.initial_failure = "dropped";
-    return finish();
-  }
-  if (!r.lifted()) {
-    t.initial_failure = "on_table";
-    return finish();
-  }
-  t.initial_ok = true;
-
-  // --- detection (4.3.2) over several frames, feeding the boundary grasp planner (4.3.3) ---
-  detect::HeldOptions ho = s.held;
-  if (ho.expected_length_m == 0) ho.expected_length_m = r.rim_rest_length();
-  const Eigen::Vector3d robot_point(w.robot().base().translation().x(),
-                                    w.robot().base().translation().y(), s.hold_position.z());
-  detect::BoundaryGraspPlanner planner(h2, robot_point, cam_pos, s.boundary);
-  auto reachable = [&](const detect::BoundaryGrasp& g) {
-    Eigen::Isometry3d before = g.pre_grasp;
-    before.translation() -= s.boundary_standoff_m * g.approach;
-    const sim::SimRobot& arm = w.robot();
-    return arm.reachable(h2, before) && arm.reachable(h2, g.pre_grasp) &&
-           arm.reachable(h2, g.grasp);
-  };
-  std::vector<double> times;
-  // The trial's detection, scored against the true rim at its frame: of the look's frames that
-  // found an opening, the one whose 1 cm points agree (within look_agreement_m) with the most
-  // others (ties: the latest) if at least consensus_frames agree with it (one frame's cycle can
-  // close across a fold that the others' do not), else the latest of them; the look's last
-  // frame if none found one. The boundary grasp planner sees the frames that agree with it, in
-  // order (4.3.3: segments over several frames).
-  struct OkFrame {
-    int frame = 0;
-    detect::HeldDetection detection;
-    std::vector<Eigen::Vector3d> rim;
-    std::optional<sim::KinectCapture> capture;
-  };
-  std::vector<OkFrame> look_ok;  // the look's frames with a detection
-  detect::HeldDetection used;
-  std::vector<Eigen::Vector3d> used_rim;
-  std::optional<sim::KinectCapture> used_cap;
-  vision::DepthAverager avg(s.average_frames);
-  BinaryImage robot_px;
-  // A look is the answer when its chosen frame has look_min_frames − 1 agreeing others; else
-  // (and when no frame found an opening) the next look from a turned hold (re-presentation):
-  // the holding hand turns about the vertical by ±retry_turn_deg, ±2·… in turn, settles, and the
-  // detection starts over (averaging, the planner's segments). The last look is the answer
-  // whatever it found.
-  const int frames_per_look = s.average_frames - 1 + s.detect_frames;
-  bool accepted = false;
-  for (int k = 0; k < frames_per_look * (s.detect_retries + 1); ++k) {
-    if (k > 0 && k % frames_per_look == 0) {
-      if (accepted) break;
-      const int look = k / frames_per_look;
-      const double angle =
-          (look % 2 == 1 ? 1.0 : -1.0) * ((look + 1) / 2) * s.retry_turn_deg * kPi / 180;
-      Eigen::Isometry3d turned = post;
-      turned.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()) * post.linear();
-      if (s.retry_shake_m > 0) {
-        Eigen::Isometry3d up = w.robot().hand_pose(h1);
-        up.translation().z() += s.retry_shake_m;
-        Eigen::Isometry3d down = w.robot().hand_pose(h1);
-        if (r.move(h1, up, s.retry_shake_s, "shake up"))
-          r.move(h1, down, s.retry_shake_s, "shake down");
-      }
-      if (!r.move(h1, turned, 1.5, "re-presentation")) {  // a turn it cannot make: the next
-        k += frames_per_look - 1;
-        continue;
-      }
-      w.step(s.hold_settle_s);
-      avg.reset();
-      t.looks = look + 1;
-    }
-    w.step(kFramePeriod);
-    w.capture(splitmix64(seed + 1000 + static_cast<std::uint64_t>(k)), cap);
-    avg.add(cap.frame.depth);
-    if (k % frames_per_look < s.average_frames - 1) continue;
-    const Eigen::Vector3d hand = w.robot().hand_pose(h1).translation();
-    const Eigen::Vector2d uv = cam.project_world(hand);
-    if (s.depth_window_m > 0)
-      ho.max_depth_m = (cam.X_world_camera().isometry().inverse() * hand).z() + s.depth_window_m;
-    if (uv.allFinite()) {
-      const int W = cam.intrinsics().width, H = cam.intrinsics().height;
-      PixelBox box{std::clamp(static_cast<int>(uv.x()) - s.roi_half_px, 0, W - 1),
-                   std::clamp(static_cast<int>(uv.y()) - s.roi_half_px / 3, 0, H - 1),
-                   std::clamp(static_cast<int>(uv.x()) + s.roi_half_px, 1, W),
-                   std::clamp(static_cast<int>(uv.y()) + 2 * s.roi_half_px, 1, H)};
-      if (box.u0 < box.u1 && box.v0 < box.v1) ho.roi = box;
-    }
-    // Self-filter (thesis 4.1.2): pixels of the robot (inside its padded link primitives, grown
-    // by 2 px) are not the garment.
-    const std::vector<robot::Primitive> links = w.robot().collision_primitives();
-    const int W = cam.intrinsics().width, H = cam.intrinsics().height;
-    robot_px = BinaryImage(W, H, 0);
-    const PixelBox all{0, 0, W, H};
-    const PixelBox& b = ho.roi ? *ho.roi : all;
-    for (int v = b.v0; v < b.v1; ++v)
-      for (int u = b.u0; u < b.u1; ++u) {
-        const Eigen::Vector3f& p = cap.frame.cloud.xyz(u, v);
-        if (!p.allFinite() || !on_robot(links, p.cast<double>(), 0.015)) continue;
-        for (int dv = -2; dv <= 2; ++dv)
-          for (int du = -2; du <= 2; ++du)
-            if (robot_px.contains(u + du, v + dv)) robot_px(u + du, v + dv) = 1;
-      }
-    detect::HeldDetection det = detect::detect_held(avg.mean(), cam, ho, &robot_px);
-    times.push_back(det.total_ms);
-    const bool ok = det.status == detect::HeldStatus::Ok;
-    const int frame = k % frames_per_look - (s.average_frames - 1);
-    HeldTrial::LookFrame& lf = t.frames.emplace_back();
-    lf.look = t.looks - 1;
-    lf.frame = frame;
-    lf.ok = ok;
-    if (frame == 0) look_ok.clear();
-    if (ok) {
-      OkFrame& of = look_ok.emplace_back();
-      of.frame = frame;
-      of.rim = r.truth_rim();
-      lf.length_m = det.length_m;
-      lf.convex_ratio = det.convex_ratio;
-      lf.rim_error_m = mean_distance_to_closed_polyline(det.abcm_points, of.rim);
-      lf.rim_coverage_m = mean_distance_to_closed_polyline(of.rim, det.abcm_points);
-      const detect::LoopShape sh = detect::loop_shape(det.abcm_points, cam_pos);
-      lf.openness = sh.openness;
-      lf.facing = sh.facing;
-      for (std::size_t i = 0; i + 1 < look_ok.size(); ++i)
-        lf.agreement_m.push_back(
-            detect::loop_disagreement_m(det.abcm_points, look_ok[i].detection.abcm_points));
-      of.detection = std::move(det);
-      if (keep_frame) of.capture = cap;
-    }
-    if (frame < s.detect_frames - 1) continue;
-    // The look's last frame: its answer.
-    t.frames_ok = static_cast<int>(look_ok.size());
-    if (look_ok.empty()) {
-      t.support = 0;
-      used = std::move(det);
-      used_rim = r.truth_rim();
-      t.detection_frame = frame;
-      if (keep_frame) used_cap = cap;
-      continue;
-    }
-    std::vector<std::vector<Eigen::Vector3d>> loops;
-    for (const OkFrame& o : look_ok) loops.push_back(o.detection.abcm_points);
-    const detect::LookAnswer answer =
-        detect::look_answer(loops, s.look_agreement_m, s.consensus_frames);
-    const std::size_t best = static_cast<std::size_t>(answer.index);
-    planner.reset();
-    for (int i : answer.agreeing) {
-      const auto& l = loops[static_cast<std::size_t>(i)];
-      t.boundary = s.boundary_reach_check ? planner.update(l, reachable) : planner.update(l);
-    }
-    t.support = static_cast<int>(answer.agreeing.size());
-    OkFrame& chosen = look_ok[best];
-    used = std::move(chosen.detection);
-    used_rim = std::move(chosen.rim);
-    t.detection_frame = chosen.frame;
-    used_cap = std::move(chosen.capture);
-    accepted = t.support >= s.look_min_frames;
-  }
-  std::sort(times.begin(), times.end());
-  t.detect_ms = times[times.size() / 2];
-  t.search_complete = used.search_complete;
-  t.detection_message = used.message;
-  const std::vector<Eigen::Vector3d>& rim = used_rim;
-  {
-    std::set<std::uint32_t> seen;
-    const std::size_t n = static_cast<std::size_t>(cap.truth.element_id.width()) *
-                          static_cast<std::size_t>(cap.truth.element_id.height());
-    for (std::size_t i = 0; i < n; ++i)
-      if (cap.truth.object_id.data()[i] == r.g().object_id)
-        seen.insert(cap.truth.element_id.data()[i]);
-    int vis = 0;
-    for (int i : openings[static_cast<std::size_t>(r.opening)].loop)
-      vis += seen.count(static_cast<std::uint32_t>(i + 1)) > 0;
-    t.rim_visible = static_cast<double>(vis) / static_cast<double>(rim.size());
-  }
-  if (used.status == detect::HeldStatus::Ok) {
-    t.rim_error_m = mean_distance_to_closed_polyline(used.abcm_points, rim);
-    t.rim_coverage_m = mean_distance_to_closed_polyline(rim, used.abcm_points);
-  }
-  for (const auto& c : used.candidates) {
-    HeldTrial::CandidateScore& sc = t.candidates.emplace_back();
-    sc.length_m = c.length_m;
-    sc.convex_ratio = c.convex_ratio;
-    sc.facing = c.facing;
-    sc.length_ok = c.length_ok;
-    if (!c.length_ok || c.points.empty()) continue;
-    sc.rim_error_m = mean_distance_to_closed_polyline(c.points, rim);
-    sc.rim_coverage_m = mean_distance_to_closed_polyline(rim, c.points);
-  }
-  t.selected_candidate = used.selected;
+  const std::optional<Hold> hold = initial_stage(s, cell, scorer, seed, keep_frame, t);
+  if (!hold) return finish();
+  Answer answer = detection_stage(s, cell, scorer, seed, keep_frame, *hold, t);
   if (keep_frame) {
-    t.capture = std::move(used_cap);
-    t.detection = used;
-    t.truth_rim = rim;
+    t.capture = std::move(answer.frame);
+    t.detection = answer.detection;
+    t.truth_rim = answer.rim;
   }
-  {
-    const detect::LoopShape sh = detect::loop_shape(rim, cam_pos);
-    t.rim_openness = sh.openness;
-    t.rim_facing = sh.facing;
-  }
-  auto failure = [&](const std::string& what) {
-    if (t.rim_visible < 0.5) return std::string("occluded");
-    if (t.rim_openness < s.collapsed_openness) return "collapsed_" + what;
-    if (t.rim_facing < s.edge_on_facing) return "edge_on_" + what;
-    return what;
-  };
-  if (used.status != detect::HeldStatus::Ok) {
-    t.detection_failure = failure(detect::to_string(used.status));
-    return finish();
-  }
-  if (t.rim_error_m > s.rim_tolerance_m || t.rim_coverage_m > s.rim_tolerance_m) {
-    t.detection_failure = failure("false_positive");
+  if (scorer) {
+    if (!score_detection(s, cell, *scorer, answer, t)) return finish();
+  } else if (answer.detection.status != detect::HeldStatus::Ok) {
+    t.detection_failure = answer.detection.status == detect::HeldStatus::NoCycle
+                              ? DetectionFailure::NoCycle
+                              : DetectionFailure::NoMatch;
     return finish();
   }
   t.detected = true;
-
-  // --- boundary grasp (4.3.3) by the other hand ---
-  if (!t.boundary.found) {
-    t.boundary_failure = "no_segment";
-    return finish();
-  }
-  const detect::BoundaryGrasp& bg = t.boundary;
-  Eigen::Isometry3d before = bg.pre_grasp;
-  before.translation() -= s.boundary_standoff_m * bg.approach;
-  r.posture(h2, robot::HandPosture::PreGrasp, 0.1);
-  if (!r.move(h2, before, 2.5, "boundary approach", s.free_approach) ||
-      !r.move(h2, bg.pre_grasp, 0.8, "boundary pre-grasp") ||
-      !r.move(h2, bg.grasp, 1.0, "boundary grasp")) {
-    t.boundary_failure = "unreachable";
-    return finish();
-  }
-  const Eigen::Isometry3d pinch = w.robot().hand_pose(h2);
-  t.grasp_nearest_m = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& x : r.g().cloth->positions())
-    t.grasp_nearest_m =
-        std::min(t.grasp_nearest_m, sim::pinch_distance(pinch, w.scene().finger_span, x));
-  r.posture(h2, robot::HandPosture::Grasp, 0.3);
-  if (!r.holding(h2)) {
-    t.boundary_failure = "missed";
-    return finish();
-  }
-  // How near the rim (on the rest shape) the particles the hand took lie.
-  const auto& V = r.g().garment.mesh.vertices;
-  double near_rim = std::numeric_limits<double>::infinity();
-  for (const auto& held : w.grasps(h2))
-    for (int i :
-         w.garments()[static_cast<std::size_t>(held.garment)].cloth->grasp_particles(held.grasp))
-      for (int j : openings[static_cast<std::size_t>(r.opening)].loop)
-        near_rim = std::min(
-            near_rim, (V[static_cast<std::size_t>(i)] - V[static_cast<std::size_t>(j)]).norm());
-  t.grasp_rim_distance_m = near_rim;
-  if (near_rim > s.rim_reach_m) {
-    t.boundary_failure = "far_from_rim";
-    return finish();
-  }
-  r.posture(h1, robot::HandPosture::PreGrasp, s.release_s);
-  if (!r.holding(h2)) {
-    t.boundary_failure = "dropped";
-    return finish();
-  }
-  t.boundary_ok = true;
+  boundary_stage(s, cell, scorer, *hold, t);
   return finish();
 }
 
+HeldTrial run_held_trial(const HeldTrialSettings& s, std::uint64_t seed, bool keep_frame) {
+  s.validate();
+  sim::Workcell w(held_trial_scene(s), seed);
+  sim::CellRobot robot(w);
+  sim::CellCamera camera(w);
+  WorkcellScorer scorer(w, camera, s.opening);
+  HeldCell cell{robot, camera, w.scene().table_half_size};
+  return run_held_trial_on(s, cell, &scorer, seed, keep_frame);
+}
+
 std::string to_json(const HeldTrialSettings& s) {
-  using nlohmann::json;
-  auto vec = [](const auto& v) {
-    json a = json::array();
-    for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
-    return a;
-  };
-  auto edges = [](const vision::DepthEdgeOptions& e) {
-    return json{{"median", e.median},           {"normal_range", e.normal_range},
-                {"angle_range", e.angle_range}, {"threshold", e.threshold},
-                {"jump_factor", e.jump_factor}, {"threads", e.threads}};
-  };
-  const detect::HeldOptions& h = s.held;
-  json extra = json::array();
-  for (const auto& e : h.extra_edges) extra.push_back(edges(e));
-  json held = {{"edges", edges(h.edges)},
-               {"extra_edges", extra},
-               {"roi", h.roi ? json{h.roi->u0, h.roi->v0, h.roi->u1, h.roi->v1} : json()},
-               {"max_depth_m", h.max_depth_m},
-               {"expected_length_m", h.expected_length_m},
-               {"length_tolerance", h.length_tolerance},
-               {"search_radius", h.search_radius},
-               {"depth_radius", h.depth_radius},
-               {"side_offset", h.side_offset},
-               {"min_convex_ratio", h.min_convex_ratio},
-               {"length_weight", h.length_weight},
-               {"min_cycle_px", h.min_cycle_px},
-               {"min_facing", h.min_facing},
-               {"close_gaps_px", h.close_gaps_px},
-               {"fill_holes_px", h.fill_holes_px},
-               {"prefilter_min_edge_px", h.prefilter_min_edge_px},
-               {"prefilter_min_ratio", h.prefilter_min_ratio},
-               {"max_cycles", h.limits.max_cycles},
-               {"max_paths", h.limits.max_paths},
-               {"abcm_spacing_m", h.abcm_spacing_m},
-               {"corners",
-                {{"sigma", h.corners.sigma},
-                 {"threshold_ratio", h.corners.threshold_ratio},
-                 {"max_angle_deg", h.corners.max_angle_deg},
-                 {"min_curvature", h.corners.min_curvature},
-                 {"angle_support", h.corners.angle_support}}}};
-  const detect::InitialGraspOptions& i = s.initial;
-  const detect::BoundaryGraspOptions& b = s.boundary;
-  json dims = json::object();
-  for (const auto& [k, v] : s.dims) dims[k] = v;
-  return json{{"kind", sim::to_string(s.kind)},
-              {"dims", dims},
-              {"spacing", s.spacing},
-              {"opening", s.opening},
-              {"drop_height", s.drop_height},
-              {"position_jitter", s.position_jitter},
-              {"drop_center", vec(s.drop_center)},
-              {"settle_s", s.settle_s},
-              {"table_cut_m", s.table_cut_m},
-              {"grasp_reach_m", s.grasp_reach_m},
-              {"grasp_touched_layer", s.grasp_touched_layer},
-              {"finger_span_m", s.finger_span_m},
-              {"cloth_contact", s.cloth_contact},
-              {"camera_azimuth_deg", s.camera_azimuth_deg},
-              {"camera_elevation_deg", s.camera_elevation_deg},
-              {"camera_distance_m", s.camera_distance_m},
-              {"camera_target", vec(s.camera_target)},
-              {"initial",
-               {{"up", vec(i.up)},
-                {"left", vec(i.left)},
-                {"line_distance_m", i.line_distance_m},
-                {"line_offset", i.line_offset},
-                {"pre_grasp_m", i.pre_grasp_m},
-                {"grasp_depth_m", i.grasp_depth_m},
-                {"opening_end", detect::to_string(i.opening_end)},
-                {"end_fraction", i.end_fraction}}},
-              {"hold_position", vec(s.hold_position)},
-              {"face_turn_deg", s.face_turn_deg},
-              {"hold_settle_s", s.hold_settle_s},
-              {"held", held},
-              {"roi_half_px", s.roi_half_px},
-              {"depth_window_m", s.depth_window_m},
-              {"detect_frames", s.detect_frames},
-              {"average_frames", s.average_frames},
-              {"detect_retries", s.detect_retries},
-              {"retry_turn_deg", s.retry_turn_deg},
-              {"retry_shake_m", s.retry_shake_m},
-              {"retry_shake_s", s.retry_shake_s},
-              {"look_agreement_m", s.look_agreement_m},
-              {"consensus_frames", s.consensus_frames},
-              {"look_min_frames", s.look_min_frames},
-              {"boundary",
-               {{"segment_length_m", b.segment_length_m},
-                {"alpha_curv", b.alpha_curv},
-                {"alpha_dist", b.alpha_dist},
-                {"alpha_orient", b.alpha_orient},
-                {"grasp_distance_m", b.grasp_distance_m},
-                {"max_approach_tilt_deg", b.max_approach_tilt_deg},
-                {"up", vec(b.up)},
-                {"plane_inlier_m", b.plane_inlier_m},
-                {"plane_iterations", b.plane_iterations},
-                {"seed", b.seed}}},
-              {"boundary_standoff_m", s.boundary_standoff_m},
-              {"boundary_reach_check", s.boundary_reach_check},
-              {"free_approach", s.free_approach},
-              {"rim_tolerance_m", s.rim_tolerance_m},
-              {"collapsed_openness", s.collapsed_openness},
-              {"edge_on_facing", s.edge_on_facing},
-              {"rim_reach_m", s.rim_reach_m},
-              {"release_s", s.release_s}}
-      .dump(1);
+  return fields::fields_to_json(s);
+}
+
+void apply_json(HeldTrialSettings& s, const std::string& text, const std::string& source) {
+  HeldTrialSettings out = s;
+  fields::fields_from_json(out, text, source);
+  try {
+    out.validate();
+  } catch (const InvalidArgument& e) {
+    fail(source, ": ", e.what());
+  }
+  s = std::move(out);
 }
 
 std::string to_json(const HeldTrial& t) {
@@ -686,11 +746,11 @@ std::string to_json(const HeldTrial& t) {
   j["seed"] = t.seed;
   j["success"] = t.success;
   j["initial"] = {{"ok", t.initial_ok},
-                  {"failure", t.initial_failure},
+                  {"failure", to_string(t.initial_failure)},
                   {"v1_towards_opening", t.v1_towards_opening},
                   {"grasp", json::parse(detect::to_json(t.initial))}};
   j["detection"] = {{"ok", t.detected},
-                    {"failure", t.detection_failure},
+                    {"failure", detection_failure_name(t)},
                     {"frames_ok", t.frames_ok},
                     {"looks", t.looks},
                     {"frame", t.detection_frame},
@@ -727,7 +787,7 @@ std::string to_json(const HeldTrial& t) {
   j["detection"]["candidates"] = cands;
   j["detection"]["selected_candidate"] = t.selected_candidate;
   j["boundary"] = {{"ok", t.boundary_ok},
-                   {"failure", t.boundary_failure},
+                   {"failure", to_string(t.boundary_failure)},
                    {"grasp_rim_distance_m", t.grasp_rim_distance_m},
                    {"grasp_nearest_m", std::isfinite(t.grasp_nearest_m) ? t.grasp_nearest_m : -1.0},
                    {"grasp", json::parse(detect::to_json(t.boundary))}};

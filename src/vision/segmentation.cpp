@@ -83,7 +83,10 @@ HybridSegmentation segment_above_plane(const Frame& frame, const Plane& plane,
   const int fg_seeds = cv::countNonZero((mask == cv::GC_FGD) | (mask == cv::GC_PR_FGD));
   if (fg_seeds == 0 || fg_seeds == img.rows * img.cols) return out;
   cv::Mat bgd, fgd;
-  cv::grabCut(img, mask, cv::Rect(), bgd, fgd, o.iterations, cv::GC_INIT_WITH_MASK);
+  {
+    const ScopedOpenCvSeed seed(ScopedOpenCvSeed::kGrabCut);  // the same k-means every call
+    cv::grabCut(img, mask, cv::Rect(), bgd, fgd, o.iterations, cv::GC_INIT_WITH_MASK);
+  }
   out.grabcut_pixels = img.rows * img.cols;
   cv::Mat fg = (mask == cv::GC_FGD) | (mask == cv::GC_PR_FGD);
   if (o.scale < 1) cv::resize(fg, fg, box.size(), 0, 0, cv::INTER_NEAREST);
@@ -92,6 +95,14 @@ HybridSegmentation segment_above_plane(const Frame& frame, const Plane& plane,
     for (int x = 0; x < box.width; ++x)
       out.mask(box.x + x, box.y + y) = fg.at<std::uint8_t>(y, x) ? 1 : 0;
   return out;
+}
+
+ScopedOpenCvSeed::ScopedOpenCvSeed(std::uint64_t seed) : saved_(cv::theRNG().state) {
+  cv::theRNG().state = seed;
+}
+
+ScopedOpenCvSeed::~ScopedOpenCvSeed() {
+  cv::theRNG().state = saved_;
 }
 
 }  // namespace hemline::vision

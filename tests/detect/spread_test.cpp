@@ -10,8 +10,8 @@
 
 #include "hemline/core/error.hpp"
 #include "hemline/detect/initial_models.hpp"
-#include "hemline/sim/spread_scenes.hpp"
 #include "hemline/sim/workcell.hpp"
+#include "hemline/task/spread_study.hpp"
 #include "hemline/topology/curves.hpp"
 #include "test_util.hpp"
 
@@ -158,10 +158,10 @@ TEST(SegmentErrors, PairsByPositionAndMeasures) {
 // the multicoloured table (18.9 mm, 10.6 mm, 6.1 degrees; Table 4.2) — the default detector
 // (GrabCut at half resolution) has means of 2.8–5.6 mm, 3.6–8.4 mm, 1.3–1.9 degrees.
 TEST(DetectSpread, FindsTheOpeningsOfSimulatedGarments) {
-  const auto set = sim::spread_test_set();
+  const auto set = task::spread_test_set();
   for (const char* id : {"leg_warmer-size1-pose1-black", "pants-size1-pose2-black",
                          "sweater-size1-pose1-multicoloured"}) {
-    const sim::SpreadScene* sc = nullptr;
+    const task::SpreadScene* sc = nullptr;
     for (const auto& s : set)
       if (s.id == id) sc = &s;
     ASSERT_NE(sc, nullptr) << id;
@@ -173,7 +173,7 @@ TEST(DetectSpread, FindsTheOpeningsOfSimulatedGarments) {
     EXPECT_EQ(d.category, sc->category) << id;
     std::vector<NamedSegment> det, truth;
     for (const auto& o : d.openings) det.push_back({o.name, o.a, o.b});
-    for (const auto& t : sim::spread_truth(w)) truth.push_back({t.name, t.a, t.b});
+    for (const auto& t : task::spread_truth(w)) truth.push_back({t.name, t.a, t.b});
     ASSERT_EQ(det.size(), truth.size());
     for (const auto& e : segment_errors(det, truth)) {
       EXPECT_EQ(e.detected == e.truth || sc->category == "leg_warmer", true)
@@ -216,7 +216,7 @@ TEST(DetectSpread, FindsTheOpeningsOfSimulatedGarments) {
 }
 
 TEST(DetectSpread, SaysWhatIsWrongWithTheScene) {
-  sim::SceneDescription base = sim::spread_test_set()[0].scene;
+  sim::SceneDescription base = task::spread_test_set()[0].scene;
   {  // nothing on the table
     sim::SceneDescription s = base;
     s.garments.clear();

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hemline/core/error.hpp"
+#include "hemline/sim/cell.hpp"
 #include "hemline/sim/robot.hpp"
 #include "test_util.hpp"
 
@@ -19,13 +20,13 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   const HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
   const HeldTrial t = run_held_trial(s, 3, true);
   // Initial grasp: v₁ pointed to the rim (width rule), the garment is off the table.
-  EXPECT_TRUE(t.initial_ok) << t.initial_failure;
+  EXPECT_TRUE(t.initial_ok) << to_string(t.initial_failure);
   EXPECT_TRUE(t.v1_towards_opening);
   EXPECT_TRUE(t.initial.found);
   EXPECT_GT(t.initial.width_v1_end, t.initial.width_other_end);
   // Detection: the cycle is the rim (both mean distances within 3 cm). All four frames find it
   // and agree: the trial's detection is the latest of them (frame 3), at the first look.
-  EXPECT_TRUE(t.detected) << t.detection_failure;
+  EXPECT_TRUE(t.detected) << detection_failure_name(t);
   EXPECT_EQ(t.frames_ok, 4);
   EXPECT_EQ(t.support, 4);
   EXPECT_EQ(t.detection_frame, 3);
@@ -60,7 +61,7 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   ASSERT_TRUE(t.boundary.found) << t.boundary.message;
   EXPECT_NE(t.boundary.hand, t.initial.hand);
   EXPECT_NEAR(t.boundary.segment.length_m, 0.05, 0.01);
-  EXPECT_TRUE(t.boundary_ok) << t.boundary_failure;
+  EXPECT_TRUE(t.boundary_ok) << to_string(t.boundary_failure);
   EXPECT_LE(t.grasp_rim_distance_m, s.rim_reach_m);
   EXPECT_TRUE(t.success);
   // The kept frame and the truth for pictures; the JSON names every stage.
@@ -75,6 +76,40 @@ TEST(HeldTrial, KnitCapSeed3SucceedsStageByStage) {
   EXPECT_EQ(j["detection"]["frames"].size(), 4U);
 }
 
+TEST(HeldTrial, DrivesOnlyTheRobotAndTheCamera) {
+  // The trial through robot::Robot and robot::DepthSensor alone, as on a real robot (no ground
+  // truth: the opening's length given), moves the robot exactly as the scored run does.
+  HeldTrialSettings s = held_trial_settings(sim::GarmentKind::KnitCap);
+  s.detect_frames = 2;
+  s.average_frames = 2;
+  const HeldTrial scored = run_held_trial(s, 3);
+  ASSERT_TRUE(scored.success) << detection_failure_name(scored);
+  sim::Workcell w(held_trial_scene(s), 3);
+  sim::CellRobot robot(w);
+  sim::CellCamera camera(w);
+  HeldCell cell{robot, camera, w.scene().table_half_size};
+  EXPECT_INVALID(run_held_trial_on(s, cell, nullptr, 3), "the opening's length must be given");
+  // The scored run's expected length: the cap's rim at rest (as placed in the workcell).
+  const sim::Garment& g = w.garments().front().garment;
+  double rest = 0;
+  const auto& loop = g.openings.front().loop;
+  for (std::size_t i = 0; i < loop.size(); ++i)
+    rest += (g.mesh.vertices[loop[(i + 1) % loop.size()]] - g.mesh.vertices[loop[i]]).norm();
+  s.held.expected_length_m = rest;
+  const HeldTrial plain = run_held_trial_on(s, cell, nullptr, 3);
+  EXPECT_FALSE(plain.scored);
+  EXPECT_TRUE(scored.scored);
+  EXPECT_TRUE(plain.success);
+  EXPECT_EQ(plain.events, scored.events);
+  EXPECT_EQ(plain.looks, scored.looks);
+  EXPECT_EQ(plain.detection_frame, scored.detection_frame);
+  auto jp = nlohmann::json::parse(to_json(plain)), js = nlohmann::json::parse(to_json(scored));
+  EXPECT_EQ(jp["initial"]["grasp"], js["initial"]["grasp"]);
+  EXPECT_EQ(jp["boundary"]["grasp"], js["boundary"]["grasp"]);
+  EXPECT_DOUBLE_EQ(plain.rim_error_m, -1);  // nothing scored
+  EXPECT_DOUBLE_EQ(plain.grasp_rim_distance_m, -1);
+}
+
 TEST(HeldTrial, ALookWhoseFramesDisagreeIsNotTheAnswer) {
   // Seed 5's first look: frames 1–3 find the rim, frame 0 a cycle 5 cm off it; the answer is the
   // latest of the three (support 3: the consensus, and the latest). Asked for 4 agreeing frames,
@@ -85,7 +120,7 @@ TEST(HeldTrial, ALookWhoseFramesDisagreeIsNotTheAnswer) {
   EXPECT_EQ(a.looks, 1);
   EXPECT_EQ(a.support, 3);
   EXPECT_EQ(a.detection_frame, 3);
-  EXPECT_TRUE(a.detected) << a.detection_failure;
+  EXPECT_TRUE(a.detected) << detection_failure_name(a);
   ASSERT_EQ(a.frames.size(), 4U);
   // The disagreeing frame was wrong: its cycle misses part of the rim.
   EXPECT_GT(std::max(a.frames[0].rim_error_m, a.frames[0].rim_coverage_m), s.rim_tolerance_m);
@@ -114,9 +149,9 @@ TEST(HeldTrial, TheRimsPointsOnItsNearLip) {
     EXPECT_LT(c.rim_error_m, 0.01);
     EXPECT_LT(c.rim_coverage_m, s.rim_tolerance_m);
   }
-  EXPECT_EQ(off.detection_failure, "false_positive");
+  EXPECT_EQ(detection_failure_name(off), "false_positive");
   EXPECT_GT(off.rim_error_m, s.rim_tolerance_m);
-  EXPECT_TRUE(on.detected) << on.detection_failure;
+  EXPECT_TRUE(on.detected) << detection_failure_name(on);
   EXPECT_LT(on.rim_error_m, 0.01);
 }
 
@@ -133,9 +168,9 @@ TEST(HeldTrial, AShakeBeforeTheNextLookLetsTheCapHangAnew) {
   const HeldTrial turned = run_held_trial(s, 34);
   EXPECT_EQ(turned.looks, 2);
   EXPECT_FALSE(turned.detected);
-  EXPECT_EQ(turned.detection_failure, "no_cycle");
+  EXPECT_EQ(detection_failure_name(turned), "no_cycle");
   EXPECT_EQ(shaken.looks, 2);
-  EXPECT_TRUE(shaken.detected) << shaken.detection_failure;
+  EXPECT_TRUE(shaken.detected) << detection_failure_name(shaken);
   EXPECT_LT(shaken.rim_error_m, 0.01);
   EXPECT_TRUE(shaken.success);
 }
@@ -155,7 +190,7 @@ TEST(HeldTrial, DeterministicAndScoredAgainstTheTruth) {
   const HeldTrial c = run_held_trial(s, 1);
   EXPECT_TRUE(c.initial_ok);
   EXPECT_FALSE(c.detected);
-  EXPECT_EQ(c.detection_failure, "no_match");
+  EXPECT_EQ(detection_failure_name(c), "no_match");
   EXPECT_FALSE(c.success);
   EXPECT_FALSE(c.capture.has_value());  // not kept unless asked
   EXPECT_EQ(c.looks, 1);
@@ -164,7 +199,7 @@ TEST(HeldTrial, DeterministicAndScoredAgainstTheTruth) {
   const HeldTrial d = run_held_trial(s, 1);
   EXPECT_EQ(d.looks, 3);
   EXPECT_EQ(d.frames_ok, 0);
-  EXPECT_EQ(d.detection_failure, "no_match");
+  EXPECT_EQ(detection_failure_name(d), "no_match");
   EXPECT_EQ(nlohmann::json::parse(to_json(d))["detection"]["looks"].get<int>(), 3);
 }
 
@@ -177,7 +212,7 @@ TEST(HeldTrial, TShirtLikeGarmentIsAChildsShirtWithinReach) {
   s.detect_frames = 1;
   s.average_frames = 1;
   const HeldTrial t = run_held_trial(s, 4);
-  EXPECT_TRUE(t.initial_ok) << t.initial_failure;
+  EXPECT_TRUE(t.initial_ok) << to_string(t.initial_failure);
   EXPECT_TRUE(t.v1_towards_opening);
 }
 

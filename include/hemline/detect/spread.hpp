@@ -83,6 +83,10 @@ const char* to_string(SpreadStatus s);
 /// outline; 0 if none has depth) — a garment's edge lies above the table, and seen obliquely its
 /// silhouette projected onto the table is pushed away from the camera by height / tan(elevation).
 enum class EdgeHeight { Table, Measured };
+/// "table", "measured".
+const char* to_string(EdgeHeight e);
+/// @throws InvalidArgument for other names.
+EdgeHeight parse_edge_height(const std::string& name);
 
 struct SpreadDetectorOptions {
   EdgeHeight edge_height = EdgeHeight::Measured;

@@ -48,6 +48,8 @@ enum class StopReason {
   NonFiniteGeneration,  ///< every value of a generation was NaN or ±inf
 };
 std::string_view to_string(StopReason r);
+/// The inverse of to_string. @throws InvalidArgument for another name.
+StopReason parse_stop_reason(std::string_view name);
 
 /// Box bounds, lower[i] < upper[i], both finite.
 struct Bounds {

@@ -5,12 +5,10 @@
 // policy — the distribution mean — lies in the success tube; it fails when it has used
 // `episode_limit` (300) real episodes or the optimiser stops on its own (converged elsewhere).
 // Sessions are seeded from (variant key, session index), so results do not depend on threads and
-// an interrupted study resumes exactly.
+// an interrupted study resumes exactly (task::run_policy_study runs them).
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
-#include <functional>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -64,16 +62,6 @@ struct StudyVariant {
 /// (LearnerSettings defaults).
 std::vector<StudyVariant> figure_6_8_variants();
 
-struct StudyOptions {
-  int sessions = 1000;
-  int threads = 0;  ///< 0 = hardware concurrency
-  /// Directory for sessions.csv (appended as sessions finish; an existing file is resumed).
-  /// Empty = in memory only.
-  std::filesystem::path out;
-  /// Called now and then from the calling thread with (sessions done, sessions total).
-  std::function<void(long, long)> progress;
-};
-
 struct VariantResult {
   StudyVariant variant;
   std::vector<SessionResult> sessions;
@@ -83,11 +71,14 @@ struct VariantResult {
   double median_episodes = 0;  ///< of the solved sessions (NaN if none)
 };
 
-/// Runs every session of every variant (in parallel), resuming from options.out/sessions.csv.
-/// @throws InvalidArgument if sessions < 1, the variants are invalid or repeat a key, or the
-///   resume file belongs to another study (other geometry or variants) or is malformed.
-std::vector<VariantResult> run_study(const std::vector<StudyVariant>& variants,
-                                     const ToyGeometry& geometry, const StudyOptions& options);
+/// The seed of session `session` of a variant: from its key and the index, so that a session's
+/// result depends on neither the threads, the order, nor the other variants (the study itself
+/// runs through task::run_policy_study).
+std::uint64_t session_seed(const StudyVariant& v, int session);
+/// The variant's curve and shares from its sessions. @throws InvalidArgument for no sessions.
+VariantResult summarize_variant(const StudyVariant& v, std::vector<SessionResult> sessions);
+/// The toy geometry as stable text (a study's settings record holds it).
+std::string to_text(const ToyGeometry& g);
 
 /// A qualitative finding of the thesis (6.3.2), checked on study results.
 struct Finding {

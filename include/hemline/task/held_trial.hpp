@@ -1,34 +1,42 @@
-// The interactive detection and grasping experiment of thesis 4.3.4 (Table 4.3) in the simulated
-// workcell: a garment is dropped onto the table, the robot picks it up with the initial grasp
-// (4.3.1) and turns it to the camera (post-grasp pose), the held-up opening is detected in
-// several Kinect frames (4.3.2), and the other hand grasps around its boundary (4.3.3); then
-// the first hand lets go. Every stage is scored against the simulator's ground truth.
+// The interactive detection and grasping experiment of thesis 4.3.4 (Table 4.3): a garment lies
+// on the table, the robot picks it up with the initial grasp (4.3.1) and turns it to the camera
+// (post-grasp pose), the held-up opening is detected over several depth frames (4.3.2, the look
+// of detect/look.hpp), and the other hand grasps around its boundary (4.3.3); then the first hand
+// lets go.
+//
+// The trial drives only robot::Robot and robot::DepthSensor (run_held_trial_on): it runs as it is
+// on a real robot. In the workcell (run_held_trial) the simulator's ground truth scores each stage
+// (HeldTrialScorer); perception never reads it.
 //
 // One trial, stage by stage (a failed stage ends the trial, as in the thesis):
-//   initial grasp   the garment segment (cloud points above the table, within its bounds, not
-//                   inside the robot's padded link primitives) → initial_grasp() → pre-grasp,
-//                   grasp, lift to
-//                   the post-grasp pose (the opening's side turned to face the camera, turned
-//                   `face_turn_deg` further towards the free hand), post-grasp posture.
-//                   Success: the hand holds the garment and no particle touches the table.
-//   detection       looks of `detect_frames` frames 1/15 s apart, detect_held() on the
-//                   motion-aware mean depth of the last `average_frames` frames in a box around
-//                   the hand's image, the expected length = the target opening's rest length;
-//                   a look's answer is the frame `consensus_frames` agree with, else its latest
-//                   frame with a detection. While a look found none and `detect_retries` last,
-//                   the holding hand shakes the garment (`retry_shake_m`), turns it about the
-//                   vertical (`retry_turn_deg`) and the robot looks again.
-//                   Success: the answer's cycle is the rim: the mean distance of its 1 cm
-//                   points to the true rim loop and that of the rim's particles to the cycle
-//                   (coverage: not just a piece of it) are both within `rim_tolerance_m`.
-//   boundary grasp  a BoundaryGraspPlanner fed every frame's detection → the other hand moves
-//                   `boundary_standoff_m` in front of the segment (along −a), to the pre-grasp
-//                   (segment middle) and 7 cm along
-//                   the approach, closes. Success: it holds particles within `rim_reach_m`
-//                   (on the rest shape) of the opening, and still holds the garment
-//                   `release_s` after the first hand opened (the grasp did not slip).
-// The sim grasp is a pinch at the tool point (every particle within the scene's grasp reach), so
-// "thumb inside, fingers outside" is approximated by "pinched next to the rim".
+//   initial grasp   the garment segment (cloud points `table_cut_m` above the table, within its
+//                   bounds, not on the robot: the self-filter with a 2 cm padding) →
+//                   initial_grasp() → pre-grasp, grasp, lift to the post-grasp pose (the opening's
+//                   side turned to face the camera, turned `face_turn_deg` further towards the
+//                   free hand), post-grasp posture. Fails when the hand cannot reach or close on
+//                   cloth, or drops it; scored: no particle touches the table (on_table).
+//   detection       looks of `detect_frames` frames 1/15 s apart, each detection on the
+//                   motion-aware mean depth of `average_frames` frames in a box around the
+//                   hand's image (`roi_half_px` to the sides and below, a third of it above) and
+//                   up to `depth_window_m` behind the hand, the robot's pixels masked (the
+//                   self-filter with a 1.5 cm padding, grown by 2 px); the expected length is the
+//                   target opening's rest length (the garment model's) unless held.expected_
+//                   length_m is given. A look's answer is the frame `consensus_frames` agree with,
+//                   else its latest frame with a detection. While a look found none (or fewer
+//                   than `look_min_frames` agree) and `detect_retries` last, the holding hand
+//                   shakes the garment (`retry_shake_m`), turns it about the vertical
+//                   (`retry_turn_deg`) and the robot looks again. Scored: the answer's cycle is
+//                   the rim — the mean distance of its 1 cm points to the true rim loop and that
+//                   of the rim's particles to the cycle (coverage: not just a piece of it) are
+//                   both within `rim_tolerance_m`.
+//   boundary grasp  the look's boundary grasp (its agreeing frames through the BoundaryGrasp-
+//                   Planner) → the other hand moves `boundary_standoff_m` in front of the segment
+//                   (along −a), to the pre-grasp (segment middle) and 7 cm along the approach,
+//                   closes; then the first hand opens. Fails when the hand cannot reach the
+//                   poses, closes on nothing, or drops the garment within `release_s`; scored:
+//                   the pinched particles lie within `rim_reach_m` (rest shape) of the rim.
+// The simulated grasp is a pinch at the tool point (every particle within the scene's grasp
+// reach), so "thumb inside, fingers outside" is approximated by "pinched next to the rim".
 #pragma once
 
 #include <Eigen/Core>
@@ -37,16 +45,22 @@
 #include <string>
 #include <vector>
 
+#include "hemline/core/frame.hpp"
 #include "hemline/detect/grasp.hpp"
 #include "hemline/detect/held.hpp"
-#include "hemline/sim/kinect.hpp"
+#include "hemline/robot/robot.hpp"
+#include "hemline/robot/sensor.hpp"
 #include "hemline/sim/scene.hpp"
 
 namespace hemline::task {
 
+/// Every setting of the trial. The defaults are the knit cap's trial (the thesis's garment);
+/// held_trial_settings(kind) changes what differs for another kind.
 struct HeldTrialSettings {
   sim::GarmentKind kind = sim::GarmentKind::KnitCap;
-  sim::GarmentDims dims;   ///< overrides of the kind's defaults
+  /// Overrides of the kind's pattern dimensions: the knit cap is a long beanie (height 0.30 m:
+  /// elongated, as the initial grasp assumes).
+  sim::GarmentDims dims{{"height", 0.30}};
   double spacing = 0.015;  ///< particle spacing (m)
   /// The opening to detect; empty = the one v₁ points to (the nearest to the far end of v₁).
   std::string opening;
@@ -61,8 +75,7 @@ struct HeldTrialSettings {
   double grasp_reach_m = 0.03;
   /// The hands take only the cloth layer their pinch touches (a garment lying flat: its top
   /// layer, as the thesis's thumb and forefinger closing from above do), not both layers within
-  /// grasp_reach_m (false: every particle in reach; the knit cap then hangs with its opening
-  /// pinched: 18/50 instead of 22/50 overall under the last-frame rule).
+  /// grasp_reach_m (false: every particle in reach).
   bool grasp_touched_layer = true;
   /// The simulated fingers' span: a closing hand takes cloth within grasp_reach_m of the segment
   /// from its tool point (the fingertips) this far back towards the palm. 7 cm = d_grasp: the
@@ -84,30 +97,33 @@ struct HeldTrialSettings {
   Eigen::Vector3d hold_position{-0.12, 0.06, 0.32};
   double face_turn_deg = 30;  ///< the opening faces the camera turned this far to the free hand
   double hold_settle_s = 1.5;
-  detect::HeldOptions held;      ///< expected_length_m 0 = the opening's rest length
-  int roi_half_px = 140;         ///< detection box: the hand's pixel ± this
+  /// The detector: normals over ±3 px and a cosine threshold of 0.8 for a garment 1.3–1.5 m from
+  /// the Kinect; the knit cap's cycles within ±25 % of the opening's rest length (the detector's
+  /// default is ±50 %), only cycles facing the camera (min_facing 0.2), the 3-D output's depths
+  /// chosen along the cycle within 2 … 4 px (depth_radius 4). expected_length_m 0 = the target
+  /// opening's rest length.
+  detect::HeldOptions held = held_trial_detector();
+  int roi_half_px = 140;         ///< detection box: the hand's pixel ± this (a third above)
   double depth_window_m = 0.35;  ///< … and depth up to the hand's + this (0 = no limit)
   int detect_frames = 4;         ///< frames the detector and the boundary grasp planner see
   int average_frames = 4;  ///< each detection runs on the motion-aware mean of this many frames
   /// Looks after the first when a look's frames found no opening: the holding hand turns the
   /// garment about the vertical (by +retry_turn_deg, −retry_turn_deg, +2·…, …) and the robot
-  /// looks again (a re-presentation; 0 = one look, the thesis's protocol; held_trial_settings()
-  /// sets 4).
-  int detect_retries = 0;
+  /// looks again (a re-presentation; 0 = one look, the thesis's protocol).
+  int detect_retries = 4;
   double retry_turn_deg = 45;
   /// Before each re-presentation's turn the holding hand lifts the garment this far in
-  /// retry_shake_s and comes back down as fast (0 = no shake; held_trial_settings() sets 0.1): the
-  /// cloth falls again and hangs anew.
-  double retry_shake_m = 0;
+  /// retry_shake_s and comes back down as fast (0 = no shake): the cloth falls again and hangs
+  /// anew.
+  double retry_shake_m = 0.1;
   double retry_shake_s = 0.25;
   /// Frames agree when the larger of the two mean distances between their 1 cm points (each
   /// set's to the other's closed loop) is at most look_agreement_m. A look's answer is its ok
-  /// frame with the most agreeing frames (detect::frame_consensus; ties: the latest) when at
-  /// least consensus_frames agree with it, itself included (3 of the 4 frames: the latest frame
-  /// is outvoted only by a majority), else its latest ok frame (more than detect_frames = always
-  /// the latest, 1 = always the consensus). The look is taken when look_min_frames agree with its
-  /// answer, else the robot looks again while retries last (the last look is taken whatever it
-  /// found; 1 = the first look with any detection).
+  /// frame with the most agreeing frames (detect::look) when at least consensus_frames agree with
+  /// it, itself included (3 of the 4 frames: the latest frame is outvoted only by a majority),
+  /// else its latest ok frame. The look is taken when look_min_frames agree with its answer,
+  /// else the robot looks again while retries last (the last look is taken whatever it found;
+  /// 1 = the first look with any detection).
   double look_agreement_m = 0.02;
   int consensus_frames = 3;
   int look_min_frames = 1;
@@ -136,40 +152,48 @@ struct HeldTrialSettings {
   double release_s = 1.0;
   /// @throws InvalidArgument naming the problem.
   void validate() const;
+  /// The detector settings of the trial (held's default).
+  static detect::HeldOptions held_trial_detector();
 };
 
-/// The settings for a garment kind: the knit cap is a long beanie (height 0.30 m: elongated, as
-/// the initial grasp assumes), v₁ to the wider end; the stocking's open top is its narrower end
-/// (the foot is wider); a leg warmer's two ends are alike (either counts); the sweater is the
-/// T-shirt-like garment at a child's size (chest 0.60 m, 10 cm sleeves), held higher. Every kind:
-/// up to 4 more looks from a turned hold while none found an opening (detect_retries = 4; 0 is
-/// the thesis's one look), the garment shaken before each (retry_shake_m 0.1). The knit cap:
-/// cycles within ±25 % of the opening's rest length (the detector's default is ±50 %), only
-/// cycles whose points face the camera (min_facing 0.2), the 3-D output's depths chosen along the
-/// cycle within 2 … 4 px (depth_radius 4); the other kinds: ±50 %, the thesis's selection and
-/// p*.
+/// The settings for a garment kind: HeldTrialSettings{} (the knit cap's) with what differs for
+/// the kind. The stocking's open top is its narrower end (the foot is wider), it and the leg
+/// warmer are grasped nearer the opening (line_offset 1.4) and held higher (0.6 / 0.45 m), the
+/// camera aimed 0.3 m below the hold; the T-shirt-like garment is the sweater at a child's size
+/// (chest 0.60 m, 10 cm sleeves), held at 0.45 m. Every kind but the knit cap: the pattern's
+/// default dimensions (but the sweater's), cycles within ±50 %, the thesis's selection (no facing
+/// test) and p* (depth_radius −1).
 HeldTrialSettings held_trial_settings(sim::GarmentKind kind);
 
-/// The scene of trial `seed`: default workcell without objects or candy, the garment dropped at
-/// a random position (± position_jitter) and yaw.
+/// The scene of a trial: default workcell without objects or candy, the garment dropped at a
+/// random position (± position_jitter) and yaw (Workcell::reset with the trial's seed).
 sim::SceneDescription held_trial_scene(const HeldTrialSettings& s);
+
+enum class InitialFailure { None, NoGraspPoint, Unreachable, NothingInReach, Dropped, OnTable };
+/// "", "no_grasp_point", "unreachable", "nothing_in_reach", "dropped", "on_table".
+const char* to_string(InitialFailure f);
+/// occluded (< half the rim seen), no_cycle, no_match, false_positive.
+enum class DetectionFailure { None, Occluded, NoCycle, NoMatch, FalsePositive };
+/// How the true rim hung when a detection failed: open, collapsed (a slit: rim_openness below
+/// collapsed_openness) or open but edge-on to the camera (rim_facing below edge_on_facing).
+enum class RimView { Open, Collapsed, EdgeOn };
+enum class BoundaryFailure { None, NoSegment, Unreachable, Missed, FarFromRim, Dropped };
+/// "", "no_segment", "unreachable", "missed", "far_from_rim", "dropped".
+const char* to_string(BoundaryFailure f);
 
 struct HeldTrial {
   std::uint64_t seed = 0;
   // initial grasp
   bool initial_ok = false;
-  std::string
-      initial_failure;  ///< no_grasp_point, unreachable, nothing_in_reach, dropped, on_table
+  InitialFailure initial_failure = InitialFailure::None;
   bool v1_towards_opening = false;  ///< the width rule pointed v₁ to the target opening
   detect::InitialGrasp initial;
   // detection
   bool detected = false;
-  /// occluded (< half the rim seen), no_cycle, no_match, false_positive; prefixed collapsed_
-  /// when the true rim hung as a slit (rim_openness < collapsed_openness), else edge_on_ when the
-  /// camera saw its plane nearly edge-on (rim_facing < edge_on_facing)
-  std::string detection_failure;
-  int frames_ok = 0;  ///< frames of the trial's look with a detection (status ok)
-  int looks = 1;      ///< looks taken (1 + the re-presentations)
+  DetectionFailure detection_failure = DetectionFailure::None;
+  RimView rim_view = RimView::Open;  ///< with a detection failure other than occluded
+  int frames_ok = 0;                 ///< frames of the trial's look with a detection (status ok)
+  int looks = 1;                     ///< looks taken (1 + the re-presentations)
   /// Every detection frame of every look, scored against the true rim at that frame.
   struct LookFrame {
     int look = 0, frame = 0;
@@ -209,31 +233,76 @@ struct HeldTrial {
   std::string detection_message;  ///< the detection frame's detector message (why no match, …)
   // boundary grasp
   bool boundary_ok = false;
-  std::string boundary_failure;  ///< no_segment, unreachable, missed, far_from_rim, dropped
+  BoundaryFailure boundary_failure = BoundaryFailure::None;
   detect::BoundaryGrasp boundary;
   double grasp_rim_distance_m = -1;  ///< rest-shape distance of the pinched particles to the rim
   double grasp_nearest_m =
       -1;  ///< nearest particle to the pinch (its fingers' span) when it closed
   bool success = false;
+  bool scored = false;  ///< stages scored against a ground truth (a simulated run)
   double sim_s = 0;
   std::vector<std::string> events;
   /// The frame of the initial grasp, the detection frame (detection_frame) and its detection
   /// (kept when requested).
-  std::optional<sim::KinectCapture> initial_capture;
-  std::optional<sim::KinectCapture> capture;
+  std::optional<Frame> initial_capture;
+  std::optional<Frame> capture;
   std::optional<detect::HeldDetection> detection;
   std::vector<Eigen::Vector3d> truth_rim;  ///< at the detection frame
 };
 
-/// Runs one trial (deterministic in the seed). `keep_frame`: fill capture/detection/truth_rim.
+/// "occluded", "no_cycle", … with the rim view's prefix ("collapsed_no_match", "edge_on_…"; none
+/// for occluded or an open rim); "" without a failure.
+std::string detection_failure_name(const HeldTrial& t);
+
+/// What a trial may know of and do in its surroundings: the robot, the camera, the table (top at
+/// z = 0 of the world, |x| ≤ half.x, |y| ≤ half.y).
+struct HeldCell {
+  robot::Robot& robot;
+  robot::DepthSensor& camera;
+  Eigen::Vector2d table_half_size;
+};
+
+/// The ground truth of a simulated trial: what it scores each stage with (never read by the
+/// trial's perception or motions). Implemented over the workcell in held_trial.cpp.
+class HeldTrialScorer {
+ public:
+  virtual ~HeldTrialScorer() = default;
+  /// Chooses the target opening after the initial grasp was planned (the one v₁ points to, or
+  /// settings.opening) and tells whether v₁ points to it; returns the opening's rest length.
+  virtual double choose_opening(const detect::InitialGrasp& g, bool& v1_towards_opening) = 0;
+  virtual bool garment_lifted() const = 0;
+  /// The target opening's particles now.
+  virtual std::vector<Eigen::Vector3d> rim() const = 0;
+  /// Share of the rim's particles the camera's last frame saw.
+  virtual double rim_visible() const = 0;
+  /// The nearest particle to a pinch (the fingers' segment) with the hand at X_world_hand.
+  virtual double nearest_particle(const Eigen::Isometry3d& X_world_hand) const = 0;
+  /// The least rest-shape distance of the particles `hand` holds to the rim.
+  virtual double grasp_rim_distance(robot::Hand hand) const = 0;
+  virtual double time() const = 0;
+};
+
+/// Runs one trial in the workcell (deterministic in the seed), scored against its truth.
+/// `keep_frame`: fill capture/detection/truth_rim.
 /// @throws InvalidArgument for invalid settings.
 HeldTrial run_held_trial(const HeldTrialSettings& settings, std::uint64_t seed,
                          bool keep_frame = false);
+
+/// Runs one trial on any robot and camera; `scorer` (may be null: a real robot, nothing
+/// scored; then held.expected_length_m must be > 0) scores the stages. `seed` seeds a simulated
+/// camera's noise.
+/// @throws InvalidArgument for invalid settings.
+HeldTrial run_held_trial_on(const HeldTrialSettings& settings, HeldCell& cell,
+                            HeldTrialScorer* scorer, std::uint64_t seed, bool keep_frame = false);
 
 /// The trial as a JSON object (without the frame).
 std::string to_json(const HeldTrial& t);
 /// Every setting, by name (`hemline task held` writes it next to the trials and resumes only a
 /// run made with the same settings).
 std::string to_json(const HeldTrialSettings& s);
+/// Sets the settings named in a JSON object (the keys of to_json(HeldTrialSettings), nested
+/// objects for the nested settings; keys not given keep their values), then validates.
+/// @throws InvalidArgument naming the key for an unknown key, a wrong type or an invalid value.
+void apply_json(HeldTrialSettings& s, const std::string& json_object, const std::string& source);
 
 }  // namespace hemline::task

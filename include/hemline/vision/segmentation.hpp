@@ -8,6 +8,8 @@
 // band_px = 0 lets GrabCut relabel the whole box, as in the thesis.
 #pragma once
 
+#include <cstdint>
+
 #include <string>
 
 #include "hemline/core/frame.hpp"
@@ -38,5 +40,24 @@ struct HybridSegmentation {
 /// options.
 HybridSegmentation segment_above_plane(const Frame& frame, const Plane& plane,
                                        const HybridSegmentationOptions& options = {});
+
+/// Seeds OpenCV's per-thread random generator (cv::theRNG(), from which GrabCut's k-means draws its
+/// initial colour clusters) for the scope and restores it after: a GrabCut then gives the same
+/// result whatever ran before it on the thread (without it a study's results depended on the
+/// order and the thread its scenes ran on).
+class ScopedOpenCvSeed {
+ public:
+  /// The seed hemline's GrabCuts use: cv::RNG's default state, so every call gives what a fresh
+  /// thread's first call gave.
+  static constexpr std::uint64_t kGrabCut = 0xffffffffULL;
+
+  explicit ScopedOpenCvSeed(std::uint64_t seed);
+  ~ScopedOpenCvSeed();
+  ScopedOpenCvSeed(const ScopedOpenCvSeed&) = delete;
+  ScopedOpenCvSeed& operator=(const ScopedOpenCvSeed&) = delete;
+
+ private:
+  std::uint64_t saved_;
+};
 
 }  // namespace hemline::vision

@@ -1,10 +1,14 @@
-#include "hemline/sim/cap_task.hpp"
+#include "hemline/task/cap_trial.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "test_util.hpp"
 
-namespace hemline::sim {
+namespace hemline::task {
 namespace {
 
 // The three outcomes of thesis 6.3 for documented settings (see cap_task.hpp).
@@ -44,27 +48,28 @@ TEST(CapTask, YieldsEachOfTheThreeOutcomes) {
   EXPECT_EQ(run_cap_on_head(slippery).outcome, CapOutcome::FailureAtRelease);
 }
 
-// Parallel batches: the same episodes as one at a time, in input order, every one reported.
-TEST(CapTask, ParallelEpisodesEqualSerialOnes) {
-  std::vector<CapTaskSettings> settings;
-  for (int k = 0; k < 3; ++k) {
-    CapTaskSettings s = random_cap_settings(7, k);
-    s.settle_time = s.tilt_time = 0.3;  // shortened for the test
-    s.pull_time = 0.8;
-    settings.push_back(s);
+// A batch through the study runner: the same episodes as one at a time, in order, in the CSV.
+TEST(CapTask, BatchEqualsSerialEpisodes) {
+  StudyOptions o;
+  o.threads = 2;
+  const StudyRun run = run_cap_study(7, 2, o);
+  ASSERT_EQ(run.trials.size(), 2u);
+  EXPECT_NE(random_cap_settings(7, 0).friction, random_cap_settings(7, 1).friction);
+  for (int k = 0; k < 2; ++k) {
+    const CapEpisode serial = run_cap_on_head(random_cap_settings(7, k));
+    const auto j = nlohmann::json::parse(run.trials[k].result);
+    EXPECT_EQ(j["outcome"].get<std::string>(), to_string(serial.outcome)) << k;
+    EXPECT_EQ(j["rim_depth_m"].get<double>(), serial.rim_depth) << k;  // bit-identical
+    EXPECT_EQ(j["grip_n"].get<double>(), random_cap_settings(7, k).grip_force);
   }
-  EXPECT_NE(settings[0].friction, settings[1].friction);
-  int reported = 0;
-  const auto parallel = run_cap_episodes(settings, 2, [&](int, const CapEpisode&) { ++reported; });
-  EXPECT_EQ(reported, 3);
-  for (int k = 0; k < 3; ++k) {
-    const CapEpisode serial = run_cap_on_head(settings[k]);
-    EXPECT_EQ(parallel[k].outcome, serial.outcome) << k;
-    EXPECT_EQ(parallel[k].rim_depth, serial.rim_depth) << k;  // bit-identical
-  }
-  CapTaskSettings bad = settings[0];
-  bad.grip_force = -1;
-  EXPECT_THROW(run_cap_episodes({settings[0], bad}, 2), InvalidArgument);
+  const CapSummary c = summarize_cap(run);
+  int n = 0;
+  for (const auto& [name, count] : c.outcomes) n += count;
+  EXPECT_EQ(n, 2);
+  const std::string csv = cap_episodes_csv(7, run);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3);
+  EXPECT_EQ(csv.rfind("episode,seed,grip_n", 0), 0u);
+  EXPECT_INVALID(run_cap_study(7, 0, o), "episodes = 0");
 }
 
 TEST(CapTask, BadSettingsAreNamed) {
@@ -80,4 +85,4 @@ TEST(CapTask, BadSettingsAreNamed) {
 }
 
 }  // namespace
-}  // namespace hemline::sim
+}  // namespace hemline::task

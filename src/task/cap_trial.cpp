@@ -1,16 +1,28 @@
-#include "hemline/sim/cap_task.hpp"
+#include "hemline/task/cap_trial.hpp"
 
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <numbers>
 #include <random>
-#include <thread>
+
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "hemline/core/error.hpp"
+#include "hemline/sim/cloth.hpp"
+#include "hemline/sim/garment.hpp"
 
-namespace hemline::sim {
+namespace hemline::task {
+
+using namespace hemline::sim;
+using nlohmann::json;
+
+namespace {
+// The random batch's ranges (random_cap_settings).
+constexpr double kGripRange[2] = {0.2, 6.0};       // N
+constexpr double kFrictionRange[2] = {0.05, 1.0};  // μ_s
+constexpr double kDepthRange[2] = {0.02, 0.11};    // m
+}  // namespace
 
 const char* to_string(CapOutcome o) {
   switch (o) {
@@ -136,9 +148,9 @@ CapTaskSettings random_cap_settings(std::uint64_t seed, int k) {
   std::mt19937_64 rng(seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(k));
   std::uniform_real_distribution<double> U(0, 1);
   CapTaskSettings s;
-  s.grip_force = 0.2 + 5.8 * U(rng);
-  s.friction = 0.05 + 0.95 * U(rng);
-  s.pull_depth = 0.02 + 0.09 * U(rng);
+  s.grip_force = kGripRange[0] + (kGripRange[1] - kGripRange[0]) * U(rng);
+  s.friction = kFrictionRange[0] + (kFrictionRange[1] - kFrictionRange[0]) * U(rng);
+  s.pull_depth = kDepthRange[0] + (kDepthRange[1] - kDepthRange[0]) * U(rng);
   s.open_time = 0.6;
   s.pull_time = 2.4;
   s.settle_time = 2.0;
@@ -146,37 +158,97 @@ CapTaskSettings random_cap_settings(std::uint64_t seed, int k) {
   return s;
 }
 
-std::vector<CapEpisode> run_cap_episodes(const std::vector<CapTaskSettings>& settings, int threads,
-                                         const std::function<void(int, const CapEpisode&)>& done) {
-  const int n = static_cast<int>(settings.size());
-  const int t = std::max(
-      1, std::min(n, threads > 0
-                         ? threads
-                         : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()))));
-  std::vector<CapEpisode> out(settings.size());
-  std::atomic<int> next{0};
-  std::mutex mu;
-  std::exception_ptr error;
-  auto worker = [&] {
-    for (int k = next++; k < n; k = next++) {
-      try {
-        out[k] = run_cap_on_head(settings[k]);
-        if (done) {
-          const std::lock_guard<std::mutex> lock(mu);
-          done(k, out[k]);
-        }
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(mu);
-        if (!error) error = std::current_exception();
-        next = n;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int i = 0; i < t; ++i) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-  return out;
+std::string cap_batch_settings_json(std::uint64_t seed) {
+  const CapTaskSettings s = random_cap_settings(seed, 0);
+  return json{{"seed", seed},
+              {"grip_n", {kGripRange[0], kGripRange[1]}},
+              {"friction", {kFrictionRange[0], kFrictionRange[1]}},
+              {"pull_depth_m", {kDepthRange[0], kDepthRange[1]}},
+              {"open_time", s.open_time},
+              {"pull_time", s.pull_time},
+              {"settle_time", s.settle_time},
+              {"tilt_time", s.tilt_time},
+              {"fixed", json::parse(to_json(CapTaskSettings{}))}}
+      .dump();
 }
 
-}  // namespace hemline::sim
+std::string to_json(const CapTaskSettings& s) {
+  return json{{"head_radii", {s.head_radii.x(), s.head_radii.y(), s.head_radii.z()}},
+              {"spacing", s.spacing},
+              {"grip_force", s.grip_force},
+              {"friction", s.friction},
+              {"pull_depth", s.pull_depth},
+              {"margin", s.margin},
+              {"lift", s.lift},
+              {"open_time", s.open_time},
+              {"pull_time", s.pull_time},
+              {"settle_time", s.settle_time},
+              {"tilt_time", s.tilt_time},
+              {"tilt", s.tilt},
+              {"min_rim_depth", s.min_rim_depth},
+              {"crown_gap", s.crown_gap},
+              {"substeps", s.substeps}}
+      .dump();
+}
+
+std::string to_json(const CapEpisode& e) {
+  return json{{"outcome", to_string(e.outcome)},
+              {"slip_time_s", e.slip_time},
+              {"rim_depth_m", e.rim_depth},
+              {"crown_gap_m", e.crown_gap},
+              {"max_grasp_force_n", e.max_grasp_force},
+              {"max_strain", e.max_strain}}
+      .dump();
+}
+
+StudyRun run_cap_study(std::uint64_t seed, int episodes, const StudyOptions& options) {
+  require(episodes > 0, "run_cap_study: episodes = ", episodes, " must be > 0");
+  Study study;
+  study.name = "cap";
+  study.settings = cap_batch_settings_json(seed);
+  study.seeds.assign(static_cast<std::size_t>(episodes), seed);
+  study.run = [](int k, std::uint64_t batch_seed) {
+    const CapTaskSettings s = random_cap_settings(batch_seed, k);
+    json r = json::parse(to_json(run_cap_on_head(s)));
+    r["episode"] = k;
+    r["grip_n"] = s.grip_force;
+    r["friction"] = s.friction;
+    r["pull_depth_m"] = s.pull_depth;
+    return r.dump();
+  };
+  return run_study(study, options);
+}
+
+CapSummary summarize_cap(const StudyRun& run) {
+  CapSummary c;
+  c.episodes = static_cast<int>(run.trials.size());
+  for (const TrialRecord& r : run.trials) {
+    if (!r.ok()) {
+      ++c.errors;
+      continue;
+    }
+    const json j = json::parse(r.result);
+    require(j.contains("outcome") && j["outcome"].is_string(), "cap episode ", r.index,
+            ": a record without an outcome");
+    ++c.outcomes[j["outcome"].get<std::string>()];
+  }
+  return c;
+}
+
+std::string cap_episodes_csv(std::uint64_t seed, const StudyRun& run) {
+  std::ostringstream out;
+  out << "episode,seed,grip_n,friction,pull_depth_m,outcome,slip_time_s,rim_depth_m,crown_gap_m,"
+         "max_grasp_force_n,max_strain\n";
+  for (const TrialRecord& r : run.trials) {
+    if (!r.ok()) continue;
+    const json j = json::parse(r.result);
+    out << r.index << "," << seed << "," << j["grip_n"].get<double>() << ","
+        << j["friction"].get<double>() << "," << j["pull_depth_m"].get<double>() << ","
+        << j["outcome"].get<std::string>() << "," << j["slip_time_s"].get<double>() << ","
+        << j["rim_depth_m"].get<double>() << "," << j["crown_gap_m"].get<double>() << ","
+        << j["max_grasp_force_n"].get<double>() << "," << j["max_strain"].get<double>() << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace hemline::task

@@ -1,4 +1,5 @@
-// The cap-on-head task of thesis 6.3 in the simulator, and its three outcomes (6.3.1, 6.3.3):
+// The cap-on-head task of thesis 6.3 in the simulator (sim::Cloth), and its three outcomes
+// (6.3.1, 6.3.3):
 //   early failure      a grasp slipped while the cap was pulled over the head;
 //   failure at release the cap did not stay firmly after release and a firmness test;
 //   success            otherwise.
@@ -18,13 +19,13 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <functional>
+#include <map>
+#include <string>
 #include <vector>
 
-#include "hemline/sim/cloth.hpp"
-#include "hemline/sim/garment.hpp"
+#include "hemline/task/runner.hpp"
 
-namespace hemline::sim {
+namespace hemline::task {
 
 enum class CapOutcome { Success, EarlyFailure, FailureAtRelease };
 const char* to_string(CapOutcome o);
@@ -57,15 +58,30 @@ struct CapEpisode {
 /// pull depth ∈ [0.02, 0.11] m drawn from (seed, k); the phases are stretched to 7 simulated
 /// seconds (open 0.6, pull 2.4, settle 2.0, tilt 2.0 s).
 CapTaskSettings random_cap_settings(std::uint64_t seed, int k);
+/// The batch's definition (the ranges and phases above, the seed), by name: its settings record.
+std::string cap_batch_settings_json(std::uint64_t seed);
 
-/// Runs episodes in parallel on `threads` threads (≤ 0: all cores); `done(k, episode)` is called
-/// (serialised) as each finishes. Results in input order.
-std::vector<CapEpisode> run_cap_episodes(
-    const std::vector<CapTaskSettings>& settings, int threads,
-    const std::function<void(int, const CapEpisode&)>& done = {});
+/// Every setting by name.
+std::string to_json(const CapTaskSettings& s);
+/// {"outcome", "slip_time_s", "rim_depth_m", "crown_gap_m", "max_grasp_force_n", "max_strain"}.
+std::string to_json(const CapEpisode& e);
+
+/// A random batch through the study runner: episode k with random_cap_settings(seed, k); each
+/// record holds the episode (to_json) and its settings (grip_n, friction, pull_depth_m).
+StudyRun run_cap_study(std::uint64_t seed, int episodes, const StudyOptions& options);
+
+struct CapSummary {
+  int episodes = 0, errors = 0;
+  std::map<std::string, int> outcomes;  ///< outcome name → episodes
+};
+CapSummary summarize_cap(const StudyRun& run);
+/// The batch as CSV, one line per episode in order: episode, seed, grip_n, friction,
+/// pull_depth_m, outcome, slip_time_s, rim_depth_m, crown_gap_m, max_grasp_force_n, max_strain
+/// (episodes that threw are left out).
+std::string cap_episodes_csv(std::uint64_t seed, const StudyRun& run);
 
 /// Runs one episode (deterministic).
 /// @throws InvalidArgument on non-positive radii, times, spacing or grip, friction < 0.
 CapEpisode run_cap_on_head(const CapTaskSettings& settings);
 
-}  // namespace hemline::sim
+}  // namespace hemline::task

@@ -1,0 +1,94 @@
+// One runner for every study: trials in parallel, a settings record and a journal for resuming,
+// shards, progress with an ETA, and trials that fail without ending the study.
+//
+// A study is a list of trials (trial k has seed seeds[k]) and a function that runs one and
+// returns its result as a JSON object; a trial's result depends only on the settings and its
+// seed, never on the thread, the shard or the order it ran in. In `dir` the runner keeps
+//   settings.json   {"study": NAME, "settings": {...every setting by name...}}
+//   trials.jsonl    one line per finished trial, appended and fsynced as it finishes:
+//                   {"trial": k, "seed": s, "result": {...}} or {"trial": k, "seed": s,
+//                   "error": "what it threw"}
+// A new run replaces both. With `resume` it keeps the journal's results and runs only the
+// missing trials (and those that threw), after checking that the kept ones belong to this study:
+// the same name and settings (else an error naming the first setting that differs), the same
+// seed per trial, no trial twice. A torn last line (a run interrupted mid-write) is cut off and
+// run again; any other damaged line is refused (naming file and line). Kept trials beyond this
+// run's count stay in the journal but are not returned.
+//
+// A trial that throws is recorded with its message and the study goes on; infrastructure
+// failures (a journal that cannot be written) stop the study and throw in the calling thread.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hemline::task {
+
+struct TrialRecord {
+  int index = -1;
+  std::uint64_t seed = 0;
+  bool kept = false;   ///< taken from the journal of an earlier run
+  std::string error;   ///< what the trial threw (then no result)
+  std::string result;  ///< the trial's JSON object
+  bool ok() const { return error.empty(); }
+};
+
+/// Which trials a run does: those whose index i has i % count == index (1 of 1: all).
+struct Shard {
+  int index = 0, count = 1;
+  /// "K/N" with 1 ≤ K ≤ N (1-based, as written on the command line).
+  /// @throws InvalidArgument naming the text.
+  static Shard parse(const std::string& text);
+  bool contains(int trial) const { return trial % count == index; }
+};
+
+struct StudyProgress {
+  int done = 0;    ///< trials of this run finished (kept ones included)
+  int total = 0;   ///< trials of this run
+  int kept = 0;    ///< of done, taken from the journal
+  int errors = 0;  ///< of done, trials that threw
+  double elapsed_s = 0;
+  double eta_s = -1;                  ///< −1 while unknown
+  const TrialRecord* last = nullptr;  ///< the trial just finished
+};
+
+struct StudyOptions {
+  std::filesystem::path dir;  ///< settings.json and trials.jsonl; empty = keep nothing
+  int threads = 2;            ///< ≥ 1
+  bool resume = false;
+  Shard shard;
+  /// Called from the calling thread after each trial finished (kept ones first).
+  std::function<void(const StudyProgress&)> progress;
+};
+
+struct Study {
+  std::string name;      ///< e.g. "held knit_cap": kept in the settings record
+  std::string settings;  ///< JSON object with every setting by name
+  std::vector<std::uint64_t> seeds;
+  /// Runs trial `index` with `seed`; returns its JSON object. Called from worker threads.
+  std::function<std::string(int index, std::uint64_t seed)> run;
+};
+
+struct StudyRun {
+  std::vector<TrialRecord> trials;  ///< this run's (its shard's), by index
+  int repaired_bytes = 0;           ///< a torn last journal line that was cut off
+  int errors() const;
+};
+
+/// @throws InvalidArgument for bad options (threads < 1, an empty study), a journal or settings
+///   record that cannot be joined (see above), or a journal that cannot be written.
+StudyRun run_study(const Study& study, const StudyOptions& options);
+
+/// Reads a study directory's records (settings.json and trials.jsonl) as run_study's --resume
+/// does, for merging shards. `name` and `settings` (optional, empty = any) must match.
+/// @throws InvalidArgument as run_study's resume.
+StudyRun read_study(const std::filesystem::path& dir, const std::string& name,
+                    const std::string& settings);
+
+/// A duration for progress lines: "42 s", "3 min 05 s", "1 h 02 min".
+std::string format_duration(double seconds);
+
+}  // namespace hemline::task
