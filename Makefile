@@ -1,6 +1,6 @@
 # The two commands of the README, and a few more. Each target installs what it needs first
 # (Debian packages through scripts/install-deps.sh, as root).
-.PHONY: all deps build demo test bench fuzz format format-check clean
+.PHONY: all deps build demo test bench fuzz format format-check check-tree docs clean
 
 # CI (CI=true in the environment) builds with warnings as errors, in its own build-ci/.
 PRESET ?= $(if $(CI),ci,default)
@@ -55,6 +55,16 @@ format:
 
 format-check:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run -Werror
+
+## Tree rules: no include of another module's private header, no "session N" anywhere
+check-tree:
+	python3 scripts/check_tree.py
+
+## API reference from the public headers → build/docs/html/index.html (fails on any warning)
+docs: deps
+	@mkdir -p build/docs
+	HEMLINE_DOCS_OUT=build/docs doxygen docs/Doxyfile
+	@echo "wrote build/docs/html/index.html"
 
 clean:
 	rm -rf build build-ci build-debug build-fuzz out

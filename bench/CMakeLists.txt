@@ -17,7 +17,7 @@ target_include_directories(hemline_bench_util INTERFACE ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(hemline_bench_util INTERFACE benchmark::benchmark)
 
 add_executable(pcd_read_bench pcd_read_bench.cpp)
-target_link_libraries(pcd_read_bench PRIVATE hemline::io hemline_bench_util)
+target_link_libraries(pcd_read_bench PRIVATE hemline::io hemline::sim hemline_bench_util)
 target_compile_definitions(pcd_read_bench PRIVATE
   HEMLINE_DEFAULT_SHARED_DATA="${HEMLINE_DEFAULT_SHARED_DATA}")
 hemline_target_warnings(pcd_read_bench)
@@ -31,7 +31,7 @@ else()
 endif()
 
 add_executable(filter_bench filter_bench.cpp)
-target_link_libraries(filter_bench PRIVATE hemline::filter hemline::io hemline_bench_util)
+target_link_libraries(filter_bench PRIVATE hemline::filter hemline::sim hemline::io hemline_bench_util)
 target_compile_definitions(filter_bench PRIVATE HEMLINE_DEFAULT_SHARED_DATA="${HEMLINE_DEFAULT_SHARED_DATA}"
                                                 HEMLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hemline_target_warnings(filter_bench)

@@ -11,11 +11,11 @@
 #include <filesystem>
 #include <random>
 
-#include "hemline/core/synthetic.hpp"
 #include "hemline/filter/filter.hpp"
 #include "hemline/filter/primitive_file.hpp"
 #include "hemline/io/pcd.hpp"
 #include "hemline/robot/model.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "ratio_reporter.hpp"
 
 #ifdef HEMLINE_BENCH_PCL
@@ -52,8 +52,8 @@ const Scene& scene() {
       sc.cloud = io::read_pcd(real);
     } else {
       // Synthetic fallback in the camera frame.
-      const Camera cam = SyntheticScene::default_camera();
-      sc.cloud = SyntheticScene::tabletop(0).render_frame(cam).cloud;
+      const Camera cam = sim::SyntheticScene::default_camera();
+      sc.cloud = sim::SyntheticScene::tabletop(0).render_frame(cam).cloud;
       sc.cloud.transform(cam.X_world_camera().isometry().inverse());
     }
     sc.config = filter::parse_filter_config(kConfig, "bench");

@@ -3,8 +3,8 @@
 // Input: the real Kinect frame from ../shared/data if present, else a synthetic scene written once.
 #include <filesystem>
 
-#include "hemline/core/synthetic.hpp"
 #include "hemline/io/pcd.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "ratio_reporter.hpp"
 
 #ifdef HEMLINE_BENCH_PCL
@@ -24,9 +24,9 @@ fs::path input_file() {
     const fs::path real = data / "pcl-grabber-sequence" / "frame_20121214T142255.814212.pcd";
     if (fs::is_regular_file(real, ec)) return real;
     const fs::path syn = fs::temp_directory_path() / "hemline_bench_synthetic.pcd";
-    const auto scene = hemline::SyntheticScene::tabletop(0);
-    hemline::io::write_pcd(syn,
-                           scene.render_frame(hemline::SyntheticScene::default_camera()).cloud);
+    const auto scene = hemline::sim::SyntheticScene::tabletop(0);
+    hemline::io::write_pcd(
+        syn, scene.render_frame(hemline::sim::SyntheticScene::default_camera()).cloud);
     return syn;
   }();
   return p;

@@ -9,7 +9,6 @@
 #include "convert.hpp"
 #include "hemline/core/camera.hpp"
 #include "hemline/core/frame.hpp"
-#include "hemline/core/synthetic.hpp"
 #include "hemline/filter/filter.hpp"
 #include "hemline/filter/primitive_file.hpp"
 #include "hemline/filter/tabletop.hpp"
@@ -22,6 +21,7 @@
 #include "hemline/io/sequence.hpp"
 #include "hemline/model/experiments.hpp"
 #include "hemline/robot/model.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "hemline/topology/curves.hpp"
 
 namespace py = pybind11;
@@ -593,11 +593,11 @@ PYBIND11_MODULE(_hemline, m) {
       },
       py::arg("depth"), py::arg("camera"), py::arg("color") = py::none(), py::arg("time_s") = 0.0);
 
-  py::class_<SyntheticScene>(m, "SyntheticScene",
-                             "Analytic table/box/sphere scene, ray-cast exactly")
-      .def_static("tabletop", &SyntheticScene::tabletop, py::arg("seed") = 0)
-      .def_static("default_camera", &SyntheticScene::default_camera)
-      .def("render_frame", &SyntheticScene::render_frame, py::arg("camera"),
+  py::class_<sim::SyntheticScene>(m, "sim::SyntheticScene",
+                                  "Analytic table/box/sphere scene, ray-cast exactly")
+      .def_static("tabletop", &sim::SyntheticScene::tabletop, py::arg("seed") = 0)
+      .def_static("default_camera", &sim::SyntheticScene::default_camera)
+      .def("render_frame", &sim::SyntheticScene::render_frame, py::arg("camera"),
            py::arg("time_s") = 0.0);
 
   // ---- io ----

@@ -14,6 +14,7 @@ packages=(
   nlohmann-json3-dev liblzf-dev libpugixml-dev liburdfdom-dev liborocos-kdl-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
+  doxygen                                      # the API reference (make docs), checked in CI
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev libpagmo-dev python3-cmaes libbullet-dev libembree-dev libopencv-contrib-dev

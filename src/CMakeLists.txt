@@ -1,13 +1,12 @@
 hemline_add_module(core
-  SOURCES core/cloud.cpp core/pose.cpp core/camera.cpp core/frame.cpp core/mesh.cpp core/synthetic.cpp
+  SOURCES core/cloud.cpp core/pose.cpp core/camera.cpp core/frame.cpp core/mesh.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 hemline_add_module(io
   SOURCES io/pcd.cpp io/ply.cpp io/obj.cpp io/image_io.cpp io/camera_json.cpp io/sequence.cpp
           io/file.cpp io/rgbd.cpp io/output.cpp
-  PUBLIC_DEPS hemline::core
-  PRIVATE_DEPS liblzf::liblzf nlohmann_json::nlohmann_json
-               opencv::core opencv::imgcodecs opencv::imgproc)
+  PUBLIC_DEPS hemline::core nlohmann_json::nlohmann_json
+  PRIVATE_DEPS liblzf::liblzf opencv::core opencv::imgcodecs opencv::imgproc)
 
 # urdfdom and orocos-kdl are located directly (their CMake configs are not needed).
 find_path(URDFDOM_INCLUDE_DIR urdf_parser/urdf_parser.h)
@@ -62,7 +61,7 @@ hemline_add_module(policy
 hemline_add_module(sim
   SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/constraint_order.cpp sim/cloth.cpp
           sim/render.cpp sim/kinect.cpp sim/robot.cpp sim/scene.cpp sim/workcell.cpp
-          sim/script.cpp sim/cell.cpp
+          sim/script.cpp sim/cell.cpp sim/synthetic.cpp
   PUBLIC_DEPS hemline::core hemline::robot Eigen3::Eigen
   PRIVATE_DEPS hemline::io opencv::core opencv::imgproc OpenMP::OpenMP_CXX
                nlohmann_json::nlohmann_json)

@@ -5,9 +5,9 @@
 
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
-#include "hemline/core/synthetic.hpp"
 #include "hemline/io/image_io.hpp"
 #include "hemline/io/pcd.hpp"
+#include "hemline/sim/synthetic.hpp"
 
 namespace hemline::cli {
 
@@ -61,8 +61,8 @@ void add_demo(CLI::App& app) {
     } else {
       std::cout << "demo: shared data not found (set HEMLINE_SHARED_DATA or --data); "
                    "rendering the built-in synthetic tabletop\n";
-      const SyntheticScene s = SyntheticScene::tabletop(0);
-      const Frame f = s.render_frame(SyntheticScene::default_camera());
+      const sim::SyntheticScene s = sim::SyntheticScene::tabletop(0);
+      const Frame f = s.render_frame(sim::SyntheticScene::default_camera());
       const fs::path pcd = out / "demo_scene.pcd";
       io::write_pcd(pcd, f.cloud);
       summary = summarize_path(pcd);

@@ -4,13 +4,13 @@
 #include <cstdlib>
 #include <set>
 
-#include "../io/json_util.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/io/json.hpp"
 
 namespace hemline::detect {
 
 using nlohmann::json;
-using namespace hemline::io::detail;
+using namespace hemline::io::strict;
 
 namespace {
 

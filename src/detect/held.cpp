@@ -368,8 +368,8 @@ HeldDetection detect_held(const DepthImage& depth, const Camera& camera, const H
       const double r = convexity_ratio(px, depth, o.search_radius, o.side_offset, true);
       cand.convex_ratio = r;
       // Facing of the cycle's points, one per pixel (the camera's own sampling: a stretch along a
-      // depth jump, few pixels but long in 3-D, weighs little; measured better on the knit cap
-      // than the 1 cm points, 116 vs 113 of 150 trials at 0.2).
+      // depth jump, few pixels but long in 3-D, weighs little; docs/detect.md compares it with
+      // the facing of the 1 cm points).
       if (pts.size() >= 3) cand.facing = loop_shape(pts, Eigen::Vector3d::Zero()).facing;
       if (cand.facing < o.min_facing) {
         ++edge_on;

@@ -14,8 +14,8 @@ void LookOptions::validate(const std::string& who) const {
           " m must be > 0");
 }
 
-Look look(const std::vector<LookView>& views, const HeldOptions& options,
-          const LookOptions& lo, BoundaryGraspPlanner* planner,
+Look look(const std::vector<LookView>& views, const HeldOptions& options, const LookOptions& lo,
+          BoundaryGraspPlanner* planner,
           const std::function<bool(const BoundaryGrasp&)>& feasible) {
   lo.validate("look");
   require(views.size() >= static_cast<std::size_t>(lo.average_frames), "look: ", views.size(),
@@ -32,8 +32,8 @@ Look look(const std::vector<LookView>& views, const HeldOptions& options,
     if (view.roi) ho.roi = view.roi;
     if (view.max_depth_m) ho.max_depth_m = *view.max_depth_m;
     Look::Frame& f = out.frames.emplace_back();
-    f.detection = detect_held(avg.mean(), view.camera, ho,
-                              view.exclude.size() > 0 ? &view.exclude : nullptr);
+    f.detection =
+        detect_held(avg.mean(), view.camera, ho, view.exclude.size() > 0 ? &view.exclude : nullptr);
     if (f.detection.status != HeldStatus::Ok) continue;
     for (const auto& l : loops)
       f.agreement_m.push_back(loop_disagreement_m(f.detection.abcm_points, l));
@@ -48,7 +48,8 @@ Look look(const std::vector<LookView>& views, const HeldOptions& options,
   for (int i : a.agreeing) out.agreeing.push_back(ok[static_cast<std::size_t>(i)]);
   if (planner) {
     planner->reset();
-    for (int i : a.agreeing) out.grasp = planner->update(loops[static_cast<std::size_t>(i)], feasible);
+    for (int i : a.agreeing)
+      out.grasp = planner->update(loops[static_cast<std::size_t>(i)], feasible);
   }
   return out;
 }

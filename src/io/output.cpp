@@ -58,8 +58,8 @@ void check_output_path(const fs::path& path) {
   }
   const fs::path dir = parent_of(path);
   struct stat ds {};
-  require(::stat(dir.c_str(), &ds) == 0 && S_ISDIR(ds.st_mode), path.string(),
-          ": the directory ", dir.string(), " does not exist");
+  require(::stat(dir.c_str(), &ds) == 0 && S_ISDIR(ds.st_mode), path.string(), ": the directory ",
+          dir.string(), " does not exist");
 }
 
 void check_input_file(const fs::path& path) {
@@ -82,8 +82,8 @@ void write_file_atomic(const fs::path& path, std::span<const std::uint8_t> bytes
   name += std::to_string(counter++);
   const fs::path tmp = dir / name;
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  require(fd >= 0, path.string(), ": cannot create a file in ", dir.string(), " (",
-          reason(errno), ")");
+  require(fd >= 0, path.string(), ": cannot create a file in ", dir.string(), " (", reason(errno),
+          ")");
   auto give_up = [&](const char* what, int err) {
     ::unlink(tmp.c_str());
     fail(path.string(), ": ", what, " failed (", reason(err), "); the file was left as it was");
@@ -109,7 +109,8 @@ void write_file_atomic(const fs::path& path, std::span<const std::uint8_t> bytes
 }
 
 void write_file_atomic(const fs::path& path, std::string_view text) {
-  write_file_atomic(path, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  write_file_atomic(path,
+                    std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
 }
 
 AppendFile::AppendFile(const fs::path& path) : path_(path) {

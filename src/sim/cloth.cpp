@@ -13,9 +13,8 @@
 
 namespace hemline::sim {
 namespace {
-// Window of overlapped_order for the stretch and bending loops. Measured (sim_bench's cap, fastest
-// of 5–7 interleaved runs, ms per step): mesh order 1.32–1.38; window 1: 1.28, 2: 1.20, 3: 1.15,
-// 4: 1.09–1.14, 6: 1.14.
+// Window of overlapped_order for the stretch and bending loops, the fastest in bench/sim_bench
+// (docs/sim.md, "what was tried").
 constexpr int kOverlap = 4;
 
 // items in overlapped_order of the particles each touches.

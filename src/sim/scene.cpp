@@ -6,20 +6,20 @@
 #include <set>
 #include <sstream>
 
-#include "../io/json_util.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/io/json.hpp"
 #include "hemline/io/obj.hpp"
 #include "hemline/io/ply.hpp"
 
 namespace hemline::sim {
 namespace {
 
-using io::detail::check_keys;
-using io::detail::get_array;
-using io::detail::get_number;
-using io::detail::get_string;
-using io::detail::get_vec3;
-using io::detail::json;
+using io::strict::check_keys;
+using io::strict::get_array;
+using io::strict::get_number;
+using io::strict::get_string;
+using io::strict::get_vec3;
+using io::strict::json;
 
 Eigen::Vector2d vec2(const json& j, const char* key, const std::string& where) {
   const auto a = get_array<2>(j, key, where);
@@ -47,7 +47,7 @@ Texture texture(const json& j, const Texture& fallback, const std::string& where
   t.scale = number_or(j, "scale", t.scale, where);
   if (j.contains("axis")) t.axis = get_vec3(j, "axis", where);
   if (j.contains("seed"))
-    t.seed = static_cast<std::uint32_t>(io::detail::get_int(j, "seed", where));
+    t.seed = static_cast<std::uint32_t>(io::strict::get_int(j, "seed", where));
   t.validate(where);
   return t;
 }
@@ -261,7 +261,7 @@ SceneDescription default_scene() {
 
 SceneDescription parse_scene(const std::string& text, const std::string& source,
                              const std::filesystem::path& base_dir) {
-  const json j = io::detail::parse_json(text, source);
+  const json j = io::strict::parse_json(text, source);
   check_keys(j, {"table", "kinect", "robot", "objects", "candy", "garments", "jitter", "substeps"},
              source);
   SceneDescription s;
@@ -335,7 +335,7 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
     const json& c = j.at("candy");
     const std::string w = source + ": candy";
     check_keys(c, {"count", "radius", "center", "half_size", "texture"}, w);
-    s.candy.count = c.contains("count") ? io::detail::get_int(c, "count", w) : 0;
+    s.candy.count = c.contains("count") ? io::strict::get_int(c, "count", w) : 0;
     s.candy.radius = number_or(c, "radius", s.candy.radius, w);
     if (c.contains("center")) s.candy.center = get_vec3(c, "center", w);
     if (c.contains("half_size")) s.candy.half_size = get_vec3(c, "half_size", w);
@@ -353,13 +353,13 @@ SceneDescription parse_scene(const std::string& text, const std::string& source,
     s.jitter_position = number_or(jt, "position", 0, source + ": jitter");
     s.jitter_yaw_deg = number_or(jt, "yaw_deg", 0, source + ": jitter");
   }
-  if (j.contains("substeps")) s.substeps = io::detail::get_int(j, "substeps", source);
+  if (j.contains("substeps")) s.substeps = io::strict::get_int(j, "substeps", source);
   s.validate();
   return s;
 }
 
 SceneDescription read_scene(const std::filesystem::path& path) {
-  return parse_scene(io::detail::read_text_file(path, "scene file"), path.string(),
+  return parse_scene(io::strict::read_text_file(path, "scene file"), path.string(),
                      path.parent_path());
 }
 

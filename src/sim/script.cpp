@@ -5,21 +5,21 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "../io/json_util.hpp"
 #include "hemline/core/error.hpp"
 #include "hemline/core/hash.hpp"
 #include "hemline/io/image_io.hpp"
+#include "hemline/io/json.hpp"
 #include "hemline/io/sequence.hpp"
 
 namespace hemline::sim {
 namespace {
 
-using io::detail::check_keys;
-using io::detail::get_array;
-using io::detail::get_number;
-using io::detail::get_string;
-using io::detail::get_vec3;
-using io::detail::json;
+using io::strict::check_keys;
+using io::strict::get_array;
+using io::strict::get_number;
+using io::strict::get_string;
+using io::strict::get_vec3;
+using io::strict::json;
 
 double positive(const json& j, const char* key, double fallback, const std::string& where) {
   if (!j.contains(key)) return fallback;
@@ -71,7 +71,7 @@ double Script::nominal_duration() const {
 }
 
 Script parse_script(const std::string& text, const std::string& source) {
-  const json j = io::detail::parse_json(text, source);
+  const json j = io::strict::parse_json(text, source);
   check_keys(j, {"fps", "actions"}, source);
   Script s;
   s.source = source;
@@ -79,7 +79,7 @@ Script parse_script(const std::string& text, const std::string& source) {
     s.fps = get_number(j, "fps", source);
     require(s.fps > 0 && s.fps <= 60, source, ": fps ", s.fps, " must lie in (0, 60]");
   }
-  const json& a = io::detail::need(j, "actions", source);
+  const json& a = io::strict::need(j, "actions", source);
   require(a.is_array(), source, ": 'actions' must be an array");
   for (std::size_t i = 0; i < a.size(); ++i) {
     const std::string w = to_message(source, ": actions[", i, "]");
@@ -128,7 +128,7 @@ Script parse_script(const std::string& text, const std::string& source) {
 }
 
 Script read_script(const std::filesystem::path& path) {
-  return parse_script(io::detail::read_text_file(path, "script file"), path.string());
+  return parse_script(io::strict::read_text_file(path, "script file"), path.string());
 }
 
 Script default_pickup_script(const std::string& garment, robot::Hand hand) {

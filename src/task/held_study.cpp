@@ -118,8 +118,8 @@ StudyRun run_held_study(const HeldTrialSettings& st, const HeldStudyOptions& o) 
       if (t.capture && t.detection &&
           (k < o.figures || (o.figures > 0 && t.initial_ok && !t.detected))) {
         fs::create_directories(figures);
-        detect::write_held_figure(figures / (name + ".png"), *t.capture, *t.detection,
-                                  t.truth_rim, &t.boundary);
+        detect::write_held_figure(figures / (name + ".png"), *t.capture, *t.detection, t.truth_rim,
+                                  &t.boundary);
       }
     }
     return r.dump();

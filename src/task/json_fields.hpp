@@ -25,7 +25,9 @@ namespace hemline::task::fields {
 using nlohmann::json;
 
 template <class T>
-concept Visitable = requires(T& t) { visit_fields(t, [](const char*, auto&) {}); };
+concept Visitable = requires(T& t) {
+  visit_fields(t, [](const char*, auto&) {});
+};
 
 // Enum names: to_string / a parser per enum used in settings.
 inline void parse_enum(const std::string& s, sim::GarmentKind& e) {
@@ -66,7 +68,10 @@ json to_value(const T& x) {
     return json(std::string(to_string(x)));
   } else if constexpr (std::is_same_v<T, PixelBox>) {
     return json{x.u0, x.v0, x.u1, x.v1};
-  } else if constexpr (requires { typename T::Scalar; T::RowsAtCompileTime; }) {
+  } else if constexpr (requires {
+                         typename T::Scalar;
+                         T::RowsAtCompileTime;
+                       }) {
     json a = json::array();
     for (int i = 0; i < x.size(); ++i) a.push_back(x[i]);
     return a;
@@ -163,7 +168,10 @@ void from_value(T& x, const json& j, const std::string& at) {
     int v[4];
     for (int i = 0; i < 4; ++i) from_value(v[i], j[static_cast<std::size_t>(i)], at);
     x = PixelBox{v[0], v[1], v[2], v[3]};
-  } else if constexpr (requires { typename T::Scalar; T::RowsAtCompileTime; }) {
+  } else if constexpr (requires {
+                         typename T::Scalar;
+                         T::RowsAtCompileTime;
+                       }) {
     constexpr int n = T::RowsAtCompileTime;
     expect(j.is_array() && j.size() == static_cast<std::size_t>(n), at,
            (std::string("an array of ") + std::to_string(n) + " numbers").c_str());
@@ -176,8 +184,8 @@ void from_value(T& x, const json& j, const std::string& at) {
     expect(j.is_number_integer(), at, "an integer");
     if constexpr (std::is_signed_v<T>) {
       const std::int64_t v = j.get<std::int64_t>();
-      require(v >= std::numeric_limits<T>::min() && v <= std::numeric_limits<T>::max(), at,
-              ": ", v, " is out of range");
+      require(v >= std::numeric_limits<T>::min() && v <= std::numeric_limits<T>::max(), at, ": ", v,
+              " is out of range");
       x = static_cast<T>(v);
     } else {
       require(j.is_number_unsigned(), at, ": ", j.dump(), " must be >= 0");

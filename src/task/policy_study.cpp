@@ -9,9 +9,9 @@
 namespace hemline::task {
 using nlohmann::json;
 
-std::vector<policy::VariantResult> run_policy_study(const std::vector<policy::StudyVariant>& variants,
-                                                    const policy::ToyGeometry& geometry,
-                                                    const PolicyStudyOptions& o) {
+std::vector<policy::VariantResult> run_policy_study(
+    const std::vector<policy::StudyVariant>& variants, const policy::ToyGeometry& geometry,
+    const PolicyStudyOptions& o) {
   require(o.sessions >= 1, "run_policy_study: sessions = ", o.sessions, " must be >= 1");
   require(!variants.empty(), "run_policy_study: no variants");
   policy::validate(geometry);
@@ -43,8 +43,8 @@ std::vector<policy::VariantResult> run_policy_study(const std::vector<policy::St
         .dump();
   };
   const StudyRun run = run_study(study, o.run);
-  require(run.errors() == 0, "run_policy_study: ", run.errors(), " sessions failed; the first: ",
-          [&] {
+  require(run.errors() == 0, "run_policy_study: ", run.errors(),
+          " sessions failed; the first: ", [&] {
             for (const auto& t : run.trials)
               if (!t.ok()) return t.error;
             return std::string();
@@ -59,7 +59,8 @@ std::vector<policy::VariantResult> run_policy_study(const std::vector<policy::St
     res[static_cast<std::size_t>(t.index % nk)].push_back(r);
   }
   std::vector<policy::VariantResult> out;
-  for (const auto& v : variants) out.push_back(policy::summarize_variant(v, res[index.at(v.key())]));
+  for (const auto& v : variants)
+    out.push_back(policy::summarize_variant(v, res[index.at(v.key())]));
   return out;
 }
 

@@ -128,9 +128,10 @@ void check_settings(const fs::path& dir, const std::string& name, const std::str
   const json kept = parse_object(read_all(file), file.string());
   require(kept.contains("study") && kept["study"].is_string() && kept.contains("settings"),
           file.string(), ": not a hemline study record (no 'study' and 'settings')");
-  require(kept["study"].get<std::string>() == name, file.string(), ": the kept trials are of "
-          "the study '", kept["study"].get<std::string>(), "', not '", name,
-          "'; use another output directory");
+  require(kept["study"].get<std::string>() == name, file.string(),
+          ": the kept trials are of "
+          "the study '",
+          kept["study"].get<std::string>(), "', not '", name, "'; use another output directory");
   if (settings.empty()) return;
   const std::string d = first_difference(kept["settings"], json::parse(settings));
   require(d.empty(), file.string(), ": the kept trials were run with another '", d,
@@ -202,8 +203,8 @@ StudyRun read_study(const fs::path& dir, const std::string& name, const std::str
   const fs::path journal = dir / kJournalFile;
   require(fs::exists(journal), journal.string(), ": missing");
   Journal j = read_journal(journal);
-  require(j.torn_bytes == 0, journal.string(), ": the last line is torn (",
-          j.torn_bytes, " bytes; an interrupted run): resume it first");
+  require(j.torn_bytes == 0, journal.string(), ": the last line is torn (", j.torn_bytes,
+          " bytes; an interrupted run): resume it first");
   StudyRun out;
   for (auto& [i, r] : by_index(std::move(j.records), journal)) out.trials.push_back(std::move(r));
   return out;
@@ -228,8 +229,8 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
       Journal j = read_journal(jpath);
       for (auto& [i, r] : by_index(std::move(j.records), jpath)) {
         if (i >= n || !o.shard.contains(i)) continue;
-        require(r.seed == study.seeds[static_cast<std::size_t>(i)], jpath.string(), ": trial ",
-                i, " was run with seed ", r.seed, ", but this run's trial ", i, " has seed ",
+        require(r.seed == study.seeds[static_cast<std::size_t>(i)], jpath.string(), ": trial ", i,
+                " was run with seed ", r.seed, ", but this run's trial ", i, " has seed ",
                 study.seeds[static_cast<std::size_t>(i)], "; resume with the same seed");
         if (r.ok()) kept.emplace(i, std::move(r));
       }

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "hemline/core/synthetic.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "test_util.hpp"
 
 namespace hemline {
@@ -132,8 +132,8 @@ TEST(Registration, PlaneFacingBothCamerasRegistersExactly) {
 }
 
 TEST(Registration, SyntheticTwoCameraSceneMatchesTheColourCamerasOwnDepth) {
-  const SyntheticScene scene = SyntheticScene::tabletop(3);
-  const Camera depth_cam = SyntheticScene::default_camera();
+  const sim::SyntheticScene scene = sim::SyntheticScene::tabletop(3);
+  const Camera depth_cam = sim::SyntheticScene::default_camera();
   // Kinect-like rig: colour camera 2.5 cm along the depth camera's x axis, finer focal length.
   Intrinsics Kc;
   Kc.fx = Kc.fy = 560;

@@ -2,14 +2,14 @@
 
 #include <gtest/gtest.h>
 
-#include "hemline/core/synthetic.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "test_util.hpp"
 
 namespace hemline {
 
 TEST(Frame, MakeFrameColoursTheCloud) {
-  const SyntheticScene s = SyntheticScene::tabletop(1);
-  const Camera cam = SyntheticScene::default_camera();
+  const sim::SyntheticScene s = sim::SyntheticScene::tabletop(1);
+  const Camera cam = sim::SyntheticScene::default_camera();
   const Frame f = s.render_frame(cam, 2.5);
   EXPECT_EQ(f.cloud.width(), 640);
   EXPECT_TRUE(f.cloud.has_rgb());

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "filter/listings.hpp"
-#include "hemline/core/synthetic.hpp"
 #include "hemline/robot/model.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "test_util.hpp"
 
 namespace hemline::filter {
@@ -132,8 +132,8 @@ TEST(Filter, SerialAndParallelAgree) {
 
 TEST(Filter, Listing41RemovesTabletopRobotAndOutsideOfWorkspace) {
   // The synthetic tabletop: table z = 0 (a thin tabletop box), a workspace box above it.
-  const SyntheticScene scene = SyntheticScene::tabletop(0);
-  Frame f = scene.render_frame(SyntheticScene::default_camera());
+  const sim::SyntheticScene scene = sim::SyntheticScene::tabletop(0);
+  Frame f = scene.render_frame(sim::SyntheticScene::default_camera());
   const FilterConfig cfg = parse_filter_config(kListing41, "4.1.xml");
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = Eigen::Vector3d(0, 0, 0);
@@ -141,9 +141,9 @@ TEST(Filter, Listing41RemovesTabletopRobotAndOutsideOfWorkspace) {
   X.translation() = Eigen::Vector3d(0, 0, 0.2);
   prims.push_back(make_box("workspace", X, {1.2, 1.2, 0.4}));
   // The blue box (the tall one) plays the robot's hand.
-  const auto& hand = scene.boxes[1];
-  X.translation() = 0.5 * (hand.min + hand.max);
-  prims.push_back(make_box("rh_palm", X, hand.max - hand.min + Eigen::Vector3d::Constant(0.004)));
+  const Primitive& hand = scene.objects[1].shape;
+  prims.push_back(
+      make_box("rh_palm", hand.X_world_primitive, hand.extents + Eigen::Vector3d::Constant(0.004)));
   const std::size_t before = f.cloud.count_valid();
   const FilterResult r = apply_filter(cfg, prims, f.cloud, &f.depth);
   EXPECT_FALSE(r.organized_output);
@@ -167,10 +167,11 @@ TEST(Filter, FilterDepthImageWorksAfterRemove) {
   <filterdepthimg><group id="Obj" part="outer"/></filterdepthimg>
 </pointcloudfilter>)",
                                                "m");
-  const SyntheticScene scene = SyntheticScene::tabletop(1);
-  Frame f = scene.render_frame(SyntheticScene::default_camera());
-  const auto& ball = scene.spheres[0];
-  const std::vector<Primitive> prims = {make_sphere("obj", ball.center, ball.radius + 0.002)};
+  const sim::SyntheticScene scene = sim::SyntheticScene::tabletop(1);
+  Frame f = scene.render_frame(sim::SyntheticScene::default_camera());
+  const Primitive& ball = scene.objects[2].shape;
+  const std::vector<Primitive> prims = {
+      make_sphere("obj", ball.X_world_primitive.translation(), 0.5 * ball.extents.x() + 0.002)};
   const FilterResult r = apply_filter(cfg, prims, f.cloud, &f.depth);
   // The depth image keeps exactly the ball's pixels; the cloud keeps exactly the ball's points.
   std::size_t finite = 0;

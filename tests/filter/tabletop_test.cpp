@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include "hemline/core/synthetic.hpp"
 #include "hemline/filter/filter.hpp"
 #include "hemline/io/pcd.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "test_util.hpp"
 
 namespace hemline::filter {
@@ -48,8 +48,8 @@ PR evaluate(const OrganizedCloud& in, const Tabletop& t) {
 }  // namespace
 
 TEST(Tabletop, SyntheticSceneKeepsExactlyTheObjects) {
-  const SyntheticScene scene = SyntheticScene::tabletop(4);
-  Frame f = scene.render_frame(SyntheticScene::default_camera());
+  const sim::SyntheticScene scene = sim::SyntheticScene::tabletop(4);
+  Frame f = scene.render_frame(sim::SyntheticScene::default_camera());
   // Label the truth: table points (z ≈ 0) 1, object points 20.
   f.cloud.enable_label();
   for (std::size_t i = 0; i < f.cloud.size(); ++i)
@@ -59,7 +59,7 @@ TEST(Tabletop, SyntheticSceneKeepsExactlyTheObjects) {
   TabletopOptions o;
   o.table_half_thickness_m = 0.005;
   const Tabletop t = tabletop_from_plane(
-      f.cloud, SyntheticScene::default_camera().X_world_camera().translation(), o);
+      f.cloud, sim::SyntheticScene::default_camera().X_world_camera().translation(), o);
   ASSERT_TRUE(t.found);
   EXPECT_GT(t.fit.plane.normal.z(), 0.9999);
   EXPECT_NEAR(t.fit.plane.d, 0.0, 1e-4);  // float cloud

@@ -2,16 +2,16 @@
 
 #include <gtest/gtest.h>
 
-#include "hemline/core/synthetic.hpp"
 #include "hemline/io/image_io.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "test_util.hpp"
 
 namespace hemline::io {
 
 TEST(Rgbd, DepthPngAndColourBecomeAWorldFrameCloud) {
   const auto dir = test::temp_dir("rgbd");
-  const SyntheticScene s = SyntheticScene::tabletop(2);
-  const Camera cam = SyntheticScene::default_camera();
+  const sim::SyntheticScene s = sim::SyntheticScene::tabletop(2);
+  const Camera cam = sim::SyntheticScene::default_camera();
   DepthImage d;
   ColorImage c;
   s.render(cam, d, c);

@@ -4,17 +4,17 @@
 
 #include <fstream>
 
-#include "hemline/core/synthetic.hpp"
+#include "hemline/sim/synthetic.hpp"
 #include "test_util.hpp"
 
 namespace hemline::io {
 
 TEST(Sequence, WriteReadResume) {
   const auto dir = test::temp_dir("seq") / "rec";
-  const Camera cam = SyntheticScene::default_camera();
+  const Camera cam = sim::SyntheticScene::default_camera();
   std::vector<Frame> frames;
   for (int i = 0; i < 3; ++i)
-    frames.push_back(SyntheticScene::tabletop(i).render_frame(cam, 0.1 * i));
+    frames.push_back(sim::SyntheticScene::tabletop(i).render_frame(cam, 0.1 * i));
   {
     SequenceWriter w(dir, cam);
     w.append(frames[0], R"({"joints": [0.1, 0.2]})");

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "test_util.hpp"
 
 namespace hemline::robot {
@@ -75,6 +77,56 @@ TEST(Primitive, RejectsBadExtentsAndRotations) {
   Primitive c{PrimitiveType::kCapsule, Eigen::Isometry3d::Identity(), {0.2, 0.2, 0.1}, "c"};
   EXPECT_INVALID(c.validate("t"), "shorter than its diameter");
   EXPECT_INVALID(parse_primitive_type("cone"), "allowed: box");
+}
+
+TEST(Primitive, RayHitsAgreeWithMarchingTheInsideTest) {
+  // Brute force: march each ray in 0.2 mm steps and find where contains() first changes; the
+  // exact hit must lie within a step of it, with an outward normal (a step along it leaves the
+  // solid, a step against it enters).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  int hits = 0, misses = 0;
+  for (auto type : {PrimitiveType::kBox, PrimitiveType::kEllipsoid, PrimitiveType::kCylinder,
+                    PrimitiveType::kCapsule, PrimitiveType::kHalfSpace}) {
+    for (int k = 0; k < 60; ++k) {
+      const Eigen::Vector3d axis = Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized();
+      Primitive p{type,
+                  pose({0.1 * U(rng), 0.1 * U(rng), 0.1 * U(rng)}, 3 * U(rng), axis),
+                  {0.2 + 0.1 * U(rng), 0.25 + 0.1 * U(rng), 0.5 + 0.1 * U(rng)},
+                  "p"};
+      if (type == PrimitiveType::kCapsule) p.extents.y() = p.extents.x();
+      const Eigen::Vector3d o(1.5 * U(rng), 1.5 * U(rng), 1.5 * U(rng));
+      const Eigen::Vector3d target(0.2 * U(rng), 0.2 * U(rng), 0.2 * U(rng));
+      const Eigen::Vector3d d = (target - o).normalized();
+      const double step = 2e-4;
+      const bool start = p.contains(o);
+      double t_march = -1;
+      for (double t = step; t < 4; t += step)
+        if (p.contains(o + t * d) != start) {
+          t_march = t;
+          break;
+        }
+      const auto hit = ray_hit(p, o, d);
+      if (t_march < 0) {
+        EXPECT_TRUE(!hit || hit->t >= 4 - step) << to_string(type) << " " << k;  // beyond the march
+        ++misses;
+        continue;
+      }
+      ASSERT_TRUE(hit.has_value()) << to_string(type) << " " << k;
+      EXPECT_NEAR(hit->t, t_march, 1.5 * step) << to_string(type) << " " << k;
+      const Eigen::Vector3d q = o + hit->t * d;
+      EXPECT_NEAR(hit->normal.norm(), 1.0, 1e-9);
+      EXPECT_FALSE(p.contains(q + 1e-5 * hit->normal)) << to_string(type) << " " << k;
+      EXPECT_TRUE(p.contains(q - 1e-5 * hit->normal)) << to_string(type) << " " << k;
+      ++hits;
+    }
+  }
+  EXPECT_GT(hits, 150);
+  EXPECT_GT(misses, 10);
+  // A ray from inside leaves through the surface; a zero direction hits nothing.
+  const Primitive ball = make_sphere("b", {0, 0, 0}, 0.5);
+  EXPECT_NEAR(ray_hit(ball, {0, 0, 0}, {0, 0, 2})->t, 0.25, 1e-12);
+  EXPECT_FALSE(ray_hit(ball, {0, 0, 0}, {0, 0, 0}).has_value());
 }
 
 }  // namespace hemline::robot

@@ -38,8 +38,7 @@ TEST(PolicyStudy, ResumesAndRejectsAnotherStudysJournal) {
   for (std::size_t v = 0; v < variants.size(); ++v) {
     EXPECT_DOUBLE_EQ(fresh[v].solved_share, second[v].solved_share);
     EXPECT_EQ(fresh[v].solved_after.size(), 301u);
-    for (int s = 0; s < 8; ++s)
-      EXPECT_EQ(fresh[v].sessions[s].stop, second[v].sessions[s].stop);
+    for (int s = 0; s < 8; ++s) EXPECT_EQ(fresh[v].sessions[s].stop, second[v].sessions[s].stop);
   }
   const std::string csv = sessions_csv(fresh);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 8);

@@ -79,6 +79,7 @@ class Camera {
   bool in_image(const Eigen::Vector2d& uv) const;
 
   /// Organized cloud (same size as the image) of a depth image; NaN depth gives invalid points.
+  /// @param depth  metric depth along the optical axis, the intrinsics' size.
   /// @param in_world  points in the world frame (default) or in the camera frame.
   /// @throws InvalidArgument if the depth image size differs from the intrinsics.
   OrganizedCloud depth_to_cloud(const DepthImage& depth, bool in_world = true) const;

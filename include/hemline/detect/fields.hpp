@@ -14,7 +14,7 @@
 namespace hemline::detect {
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, HeldOptions>
+requires std::is_same_v<std::remove_const_t<O>, HeldOptions>
 void visit_fields(O& o, V&& v) {
   v("edges", o.edges);
   v("extra_edges", o.extra_edges);
@@ -40,7 +40,7 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, InitialGraspOptions>
+requires std::is_same_v<std::remove_const_t<O>, InitialGraspOptions>
 void visit_fields(O& o, V&& v) {
   v("up", o.up);
   v("left", o.left);
@@ -53,7 +53,7 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, BoundaryGraspOptions>
+requires std::is_same_v<std::remove_const_t<O>, BoundaryGraspOptions>
 void visit_fields(O& o, V&& v) {
   v("segment_length_m", o.segment_length_m);
   v("alpha_curv", o.alpha_curv);
@@ -68,7 +68,7 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, TemplateOpening>
+requires std::is_same_v<std::remove_const_t<O>, TemplateOpening>
 void visit_fields(O& o, V&& v) {
   v("name", o.name);
   v("from", o.from);
@@ -76,7 +76,7 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, GarmentTemplate>
+requires std::is_same_v<std::remove_const_t<O>, GarmentTemplate>
 void visit_fields(O& o, V&& v) {
   v("category", o.category);
   v("polygon", o.polygon);
@@ -86,7 +86,7 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, OpeningSearchOptions>
+requires std::is_same_v<std::remove_const_t<O>, OpeningSearchOptions>
 void visit_fields(O& o, V&& v) {
   v("outlying_threshold", o.outlying_threshold);
   v("inlying_threshold", o.inlying_threshold);
@@ -97,7 +97,7 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, SpreadDetectorOptions>
+requires std::is_same_v<std::remove_const_t<O>, SpreadDetectorOptions>
 void visit_fields(O& o, V&& v) {
   v("edge_height", o.edge_height);
   v("templates", o.templates);

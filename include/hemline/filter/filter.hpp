@@ -58,8 +58,8 @@ struct FilterOptions {
 };
 
 /// Filters `cloud` in place. `depth` (optional) is the source depth image, the same size as the
-/// input cloud, written by <filterdepthimg>. @throws InvalidArgument for an empty cloud,
-/// inconsistent channels, a depth image of another size (or missing when <filterdepthimg> is
+/// input cloud, written by `<filterdepthimg>`. @throws InvalidArgument for an empty cloud,
+/// inconsistent channels, a depth image of another size (or missing when `<filterdepthimg>` is
 /// used), invalid primitives or overlapping groups — before anything is changed.
 FilterResult apply_filter(const FilterConfig& config, std::span<const robot::Primitive> primitives,
                           OrganizedCloud& cloud, DepthImage* depth = nullptr,

@@ -14,8 +14,8 @@ namespace hemline::filter {
 ///   {"primitives": [{"type": "box", "description": "workspace", "position": [x, y, z],
 ///                    "quaternion_xyzw": [qx, qy, qz, qw], "extents": [ex, ey, ez]}, ...]}
 /// or an XML file
-///   <primitives><primitive type="box" description="workspace" position="x y z"
-///                          quaternion_xyzw="qx qy qz qw" extents="ex ey ez"/></primitives>
+///   `<primitives><primitive type="box" description="workspace" position="x y z"`
+///   `quaternion_xyzw="qx qy qz qw" extents="ex ey ez"/></primitives>`
 /// (quaternion optional, identity by default). @throws InvalidArgument naming file and entry/line.
 std::vector<robot::Primitive> read_primitives(const std::filesystem::path& path);
 void write_primitives_json(const std::filesystem::path& path,

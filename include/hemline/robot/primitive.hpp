@@ -20,6 +20,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,19 @@ struct Primitive {
   /// World-axis-aligned bounds of the padded primitive (unbounded for half-spaces).
   Eigen::AlignedBox3d world_bounds(double padding = 0.0) const;
 };
+
+/// Where a ray first meets a primitive's surface.
+struct RayHit {
+  double t = 0;                                       ///< the ray's parameter: origin + t · dir
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< outward unit normal there (world)
+};
+/// The first intersection with t > t_min of the ray origin + t · dir (dir need not be unit; t is
+/// in its units) with the primitive's surface (unpadded), exact for every type: the slab test
+/// for boxes, quadratics in the primitive's frame for ellipsoids, cylinders (side and caps) and
+/// capsules (side and end spheres), the plane for half-spaces. A ray from inside hits the
+/// surface on its way out. nullopt: no intersection (or dir = 0).
+std::optional<RayHit> ray_hit(const Primitive& p, const Eigen::Vector3d& origin,
+                              const Eigen::Vector3d& dir, double t_min = 0.0);
 
 Primitive make_box(std::string description, const Eigen::Isometry3d& X,
                    const Eigen::Vector3d& extents);

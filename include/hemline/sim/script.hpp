@@ -74,9 +74,9 @@ struct RecordSummary {
 };
 
 /// Runs `script` on `cell` (from its current state) and records every 1/fps s: the Kinect frame
-/// (cloud, colour, depth; labels as 16-bit PNGs <k>_objects.png, <k>_elements.png,
-/// <k>_parts.png named in the frame's meta, which also holds Workcell::state_json() and the
-/// events since the last frame), previews (<k>_preview.png: colour | depth | object ids) and at
+/// (cloud, colour, depth; labels as 16-bit PNGs `K_objects.png`, `K_elements.png`,
+/// `K_parts.png` named in the frame's meta, which also holds Workcell::state_json() and the
+/// events since the last frame), previews (`K_preview.png`: colour | depth | object ids) and at
 /// the end record.json (the summary).
 /// @throws InvalidArgument if DIR holds a sequence and resume is false, or on I/O errors.
 RecordSummary record_sequence(Workcell& cell, const Script& script,

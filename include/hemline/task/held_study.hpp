@@ -22,7 +22,7 @@ struct HeldStudyOptions {
   /// detection failed after a good initial grasp, and of every initial grasp whose v₁ missed the
   /// opening. 0 = none.
   int figures = 3;
-  StudyOptions run;  ///< run.dir = OUT/<garment>
+  StudyOptions run;  ///< run.dir = OUT/GARMENT
 };
 
 /// The part of a trial record that the table counts.
@@ -42,8 +42,8 @@ struct HeldSummary {
   int errors = 0;  ///< trials that threw (not counted below)
   int initial_ok = 0, detection_ok = 0, detection_attempted = 0, boundary_ok = 0,
       boundary_attempted = 0, overall = 0, v1_towards_opening = 0;
-  double rim_error_mm_median = 0;  ///< of the detected rims (NaN: none)
-  double detect_ms_median = 0;     ///< NaN: none
+  double rim_error_mm_median = 0;       ///< of the detected rims (NaN: none)
+  double detect_ms_median = 0;          ///< NaN: none
   std::map<std::string, int> failures;  ///< "stage: class" → count
 };
 HeldSummary summarize_held(const std::string& garment, const StudyRun& run);

@@ -19,9 +19,9 @@ struct PolicyStudyOptions {
 
 /// @throws InvalidArgument for sessions < 1, no variants, invalid settings, and what run_study
 ///   throws.
-std::vector<policy::VariantResult> run_policy_study(const std::vector<policy::StudyVariant>& variants,
-                                                    const policy::ToyGeometry& geometry,
-                                                    const PolicyStudyOptions& options);
+std::vector<policy::VariantResult> run_policy_study(
+    const std::vector<policy::StudyVariant>& variants, const policy::ToyGeometry& geometry,
+    const PolicyStudyOptions& options);
 
 /// One line per session: variant,session,solved,episodes,stop (variants in study order).
 std::string sessions_csv(const std::vector<policy::VariantResult>& results);

@@ -11,7 +11,7 @@
 namespace hemline::vision {
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, DepthEdgeOptions>
+requires std::is_same_v<std::remove_const_t<O>, DepthEdgeOptions>
 void visit_fields(O& o, V&& v) {
   v("median", o.median);
   v("normal_range", o.normal_range);
@@ -22,7 +22,7 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, CssOptions>
+requires std::is_same_v<std::remove_const_t<O>, CssOptions>
 void visit_fields(O& o, V&& v) {
   v("sigma", o.sigma);
   v("threshold_ratio", o.threshold_ratio);
@@ -32,14 +32,14 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, Plane>
+requires std::is_same_v<std::remove_const_t<O>, Plane>
 void visit_fields(O& o, V&& v) {
   v("normal", o.normal);
   v("d", o.d);
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, PlaneFitOptions>
+requires std::is_same_v<std::remove_const_t<O>, PlaneFitOptions>
 void visit_fields(O& o, V&& v) {
   v("inlier_threshold_m", o.inlier_threshold_m);
   v("iterations", o.iterations);
@@ -50,7 +50,7 @@ void visit_fields(O& o, V&& v) {
 }
 
 template <class O, class V>
-  requires std::is_same_v<std::remove_const_t<O>, HybridSegmentationOptions>
+requires std::is_same_v<std::remove_const_t<O>, HybridSegmentationOptions>
 void visit_fields(O& o, V&& v) {
   v("cut_height_m", o.cut_height_m);
   v("grabcut", o.grabcut);

@@ -1,4 +1,5 @@
-// Internal strict-JSON helpers: unknown keys are errors, types are checked, messages name where.
+// Strict JSON reading for hemline's input files (camera, scene, script, template JSON): unknown
+// keys are errors, types are checked, and every message names where (file and key).
 #pragma once
 
 #include <Eigen/Core>
@@ -13,7 +14,7 @@
 
 #include "hemline/core/error.hpp"
 
-namespace hemline::io::detail {
+namespace hemline::io::strict {
 
 using nlohmann::json;
 
@@ -93,4 +94,4 @@ inline std::string read_text_file(const std::filesystem::path& path, const char*
   return ss.str();
 }
 
-}  // namespace hemline::io::detail
+}  // namespace hemline::io::strict

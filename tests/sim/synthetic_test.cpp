@@ -1,10 +1,10 @@
-#include "hemline/core/synthetic.hpp"
+#include "hemline/sim/synthetic.hpp"
 
 #include <gtest/gtest.h>
 
 #include "test_util.hpp"
 
-namespace hemline {
+namespace hemline::sim {
 
 TEST(SyntheticScene, CameraStraightDownSeesTheTableAtItsHeight) {
   SyntheticScene s;  // empty table
@@ -18,7 +18,9 @@ TEST(SyntheticScene, CameraStraightDownSeesTheTableAtItsHeight) {
 
 TEST(SyntheticScene, BoxTopIsNearerThanTheTable) {
   SyntheticScene s;
-  s.boxes.push_back({{-0.1, -0.1, 0}, {0.1, 0.1, 0.3}, Rgb8{255, 0, 0}});
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(0, 0, 0.15);
+  s.objects.push_back({robot::make_box("box", X, {0.2, 0.2, 0.3}), Rgb8{255, 0, 0}});
   const Camera cam(Intrinsics{}, look_at({0, 0, 1.0}, {0, 0, 0}, Eigen::Vector3d::UnitY()));
   DepthImage d;
   ColorImage c;
@@ -28,4 +30,4 @@ TEST(SyntheticScene, BoxTopIsNearerThanTheTable) {
   EXPECT_GT(c(320, 240).r, 100);
 }
 
-}  // namespace hemline
+}  // namespace hemline::sim
