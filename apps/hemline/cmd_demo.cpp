@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
 #include "hemline/io/image_io.hpp"
+#include "hemline/io/output.hpp"
 #include "hemline/io/pcd.hpp"
 #include "hemline/sim/synthetic.hpp"
 
@@ -72,7 +73,7 @@ void add_demo(CLI::App& app) {
     std::cout << summary_text(summary);
     io::write_color_png(out / "demo_depth.png", io::colorize_depth(depth));
     io::write_color_png(out / "demo_color.png", color);
-    std::ofstream(out / "demo_summary.json") << summary.dump(2) << "\n";
+    io::write_file_atomic(out / "demo_summary.json", summary.dump(2) + "\n");
     std::cout << "wrote " << (out / "demo_depth.png").string() << ", "
               << (out / "demo_color.png").string() << ", " << (out / "demo_summary.json").string()
               << "\n";

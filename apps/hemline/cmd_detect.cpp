@@ -226,7 +226,7 @@ void add_detect(CLI::App& app) {
       const detect::SpreadDetectorOptions opts = detector_options(*o);
       const detect::SpreadDetection d = detect::detect_spread(f, opts);
       fs::create_directories(o->out);
-      std::ofstream(fs::path(o->out) / "detection.json") << detect::to_json(d) << "\n";
+      io::write_file_atomic(fs::path(o->out) / "detection.json", detect::to_json(d) + "\n");
       detect::write_spread_figures(o->out, f, d, opts.templates);
       std::cout << "status " << detect::to_string(d.status)
                 << (d.message.empty() ? "" : " (" + d.message + ")") << "\n";

@@ -8,6 +8,7 @@
 #include "hemline/filter/filter.hpp"
 #include "hemline/filter/primitive_file.hpp"
 #include "hemline/io/image_io.hpp"
+#include "hemline/io/output.hpp"
 #include "hemline/io/pcd.hpp"
 #include "hemline/io/ply.hpp"
 #include "hemline/robot/model.hpp"
@@ -79,6 +80,11 @@ void add_filter(CLI::App& app) {
   cmd->callback([o] {
     require(!o->primitives.empty() || !o->urdf.empty(), "filter: give --primitives and/or --urdf");
     require(o->urdf.empty() == o->joints.empty(), "filter: --urdf and --joints go together");
+    // Every output checked before anything is read or written (OUT may be IN): a bad output
+    // path fails here, and the outputs are written with IN last, each atomically.
+    io::check_output_path(o->out);
+    if (!o->depth_out.empty()) io::check_output_path(o->depth_out);
+    if (!o->json_out.empty()) io::check_output_path(o->json_out);
     const filter::FilterConfig cfg = filter::read_filter_config(o->config);
     std::vector<robot::Primitive> prims;
     if (!o->primitives.empty()) prims = filter::read_primitives(o->primitives);
@@ -123,7 +129,6 @@ void add_filter(CLI::App& app) {
     }
     const auto r =
         filter::apply_filter(cfg, prims, cloud, want_depth ? &depth : nullptr, {o->threads});
-    write_cloud(o->out, cloud);
     if (!o->depth_out.empty())
       io::write_depth_png(o->depth_out, depth, depth_scale(o->depth_scale));
     json j{{"input_points", r.input_points},
@@ -135,7 +140,8 @@ void add_filter(CLI::App& app) {
       j["actions"].push_back({{"action", a.action}, {"line", a.line}, {"points", a.points}});
     for (std::size_t g = 0; g < r.group_ids.size(); ++g)
       j["groups"][r.group_ids[g]] = r.points_per_group[g];
-    if (!o->json_out.empty()) std::ofstream(o->json_out) << j.dump(2) << "\n";
+    if (!o->json_out.empty()) io::write_file_atomic(o->json_out, j.dump(2) + "\n");
+    write_cloud(o->out, cloud);  // last: OUT may be the input
     std::cout << "filter: " << r.input_points << " -> " << r.output_points << " points ("
               << (r.organized_output ? "organized" : "unorganized") << "), " << prims.size()
               << " primitives\n";

@@ -7,8 +7,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <sstream>
+
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/io/output.hpp"
 #include "hemline/model/experiments.hpp"
 
 namespace hemline::cli {
@@ -35,7 +38,7 @@ void draw(const model::ExperimentResult& r, const fs::path& svg, const fs::path&
   for (const auto* l : {&r.before, &r.after})
     for (const auto& p : *l) half = std::max(half, (p - c).cwiseAbs().maxCoeff());
   cv::Mat img(kView, 2 * kView, CV_8UC3, cv::Scalar(255, 255, 255));
-  std::ofstream s(svg);
+  std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << 2 * kView << "\" height=\""
     << kView + 24 << "\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
@@ -65,7 +68,8 @@ void draw(const model::ExperimentResult& r, const fs::path& svg, const fs::path&
               cv::LINE_AA);
   cv::putText(img, "side", {kView + 6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
-  cv::imwrite(png.string(), img);
+  io::write_file_atomic(svg, s.str());
+  write_png(png, img);
 }
 
 json result_json(const model::ExperimentResult& r) {
@@ -106,7 +110,7 @@ void add_model(CLI::App& app) {
                 << " m, min angle " << r.min_angle_before * 180 / std::numbers::pi << " -> "
                 << r.min_angle_after * 180 / std::numbers::pi << " deg\n";
     }
-    std::ofstream(dir / "experiments.json") << j.dump(2) << "\n";
+    io::write_file_atomic(dir / "experiments.json", j.dump(2) + "\n");
     std::cout << "wrote " << all.size() << " SVG/PNG pictures and experiments.json to "
               << dir.string() << "\n";
   });

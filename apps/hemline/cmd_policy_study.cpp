@@ -115,11 +115,12 @@ struct Chart {
     cv::addWeighted(overlay, 0.35, img, 0.65, 0, img);
   }
   void save(const fs::path& stem) {
-    std::ofstream(stem.string() + ".svg")
-        << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h
-        << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-        << svg.str() << "</svg>\n";
-    cv::imwrite(stem.string() + ".png", img);
+    std::ostringstream text;
+    text << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h
+         << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+         << svg.str() << "</svg>\n";
+    io::write_file_atomic(stem.string() + ".svg", text.str());
+    write_png(stem.string() + ".png", img);
   }
 };
 

@@ -75,7 +75,7 @@ void draw_top(const sim::Garment& g, const std::vector<Eigen::Vector3d>& x, cons
     cv::putText(img, g.openings[o].name, pts.front() + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX,
                 0.45, colours[o % 4], 1, cv::LINE_AA);
   }
-  cv::imwrite(png.string(), img);
+  write_png(png, img);
 }
 
 void run_drop(const DropOptions& o) {
@@ -135,7 +135,7 @@ void run_drop(const DropOptions& o) {
                   {"real_time_factor", o.seconds / wall},
                   {"max_strain", cloth.max_strain()},
                   {"openings", openings}};
-  std::ofstream(dir / (o.garment + ".json")) << j.dump(2) << "\n";
+  io::write_file_atomic(dir / (o.garment + ".json"), j.dump(2) + "\n");
   std::cout << o.garment << ": " << final_mesh.vertices.size() << " particles, "
             << g.openings.size() << " openings, " << o.seconds << " s simulated in " << wall
             << " s (" << o.seconds / wall << "x real time), max strain " << cloth.max_strain()

@@ -137,7 +137,7 @@ void add_task(CLI::App& app) {
     require(!o->garments.empty(), "--garment: give at least one garment");
     if (!o->shard.empty()) o->study.run.shard = task::Shard::parse(o->shard);
     std::vector<task::HeldSummary> summaries;
-    int errors = 0;
+    int errors = 0, warnings = 0;
     fs::create_directories(o->out);
     for (const std::string& gname : o->garments) {
       task::HeldTrialSettings st = task::held_trial_settings(sim::garment_kind(gname));
@@ -194,6 +194,9 @@ void add_task(CLI::App& app) {
                   << " bytes) and ran that trial again\n";
       const task::HeldSummary s = task::summarize_held(gname, run);
       errors += s.errors;
+      for (const std::string& w : run.warnings)
+        std::cerr << "hemline: " << gname << " " << w << "\n";
+      warnings += static_cast<int>(run.warnings.size());
       std::cout << gname << ": initial " << task::share_text(s.initial_ok, s.trials - s.errors)
                 << ", detection " << task::share_text(s.detection_ok, s.detection_attempted)
                 << ", boundary " << task::share_text(s.boundary_ok, s.boundary_attempted)
@@ -209,6 +212,9 @@ void add_task(CLI::App& app) {
     std::cout << md << "wrote " << o->out << "/{results.json,table.md,<garment>/}\n";
     require(errors == 0, errors, " trials failed with an error (see ERROR above and ", o->out,
             "/<garment>/trials.jsonl); the summaries leave them out");
+    require(warnings == 0, warnings,
+            " pictures could not be written (see above); the trials' "
+            "results are kept");
   });
 }
 

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,6 +53,10 @@ std::filesystem::path shared_data_dir();
 /// A JSON file a study wrote (a kept trial or scene on --resume).
 /// @throws InvalidArgument naming the file if it cannot be read or is not JSON.
 nlohmann::json read_json_file(const std::filesystem::path& file);
+
+/// Writes an 8-bit BGR picture as PNG (encoded in memory, written atomically: io/output.hpp).
+/// @throws InvalidArgument naming the path.
+void write_png(const std::filesystem::path& path, const cv::Mat& bgr);
 
 /// `--set KEY=VALUE` as a JSON object for a settings override: "a.b=0.3" → {"a": {"b": 0.3}}
 /// (VALUE as JSON, else as a string). @throws InvalidArgument for a malformed option.

@@ -7,6 +7,7 @@
 #include "hemline/core/error.hpp"
 #include "hemline/io/camera_json.hpp"
 #include "hemline/io/obj.hpp"
+#include "hemline/io/output.hpp"
 #include "hemline/io/pcd.hpp"
 #include "hemline/io/ply.hpp"
 #include "hemline/io/sequence.hpp"
@@ -178,6 +179,12 @@ nlohmann::json read_json_file(const fs::path& file) {
 }  // namespace hemline::cli
 
 namespace hemline::cli {
+
+void write_png(const std::filesystem::path& path, const cv::Mat& bgr) {
+  std::vector<std::uint8_t> buf;
+  require(cv::imencode(".png", bgr, buf), path.string(), ": cannot encode the image as PNG");
+  io::write_file_atomic(path, buf);
+}
 
 std::string set_option_json(const std::string& kv) {
   const auto eq = kv.find('=');

@@ -9,6 +9,7 @@
 
 #include "hemline/core/error.hpp"
 #include "hemline/io/image_io.hpp"
+#include "hemline/io/output.hpp"
 
 namespace hemline::detect {
 namespace {
@@ -69,9 +70,7 @@ class Svg {
 };
 
 void write_text(const std::filesystem::path& p, const std::string& s) {
-  std::ofstream f(p);
-  f << s;
-  require(f.good(), p.string(), ": cannot write");
+  io::write_file_atomic(p, s);
 }
 
 const GarmentTemplate* find_template(const std::vector<GarmentTemplate>& ts,

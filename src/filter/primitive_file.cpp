@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "hemline/core/error.hpp"
+#include "hemline/io/output.hpp"
 #include "xml_util.hpp"
 
 namespace hemline::filter {
@@ -143,9 +144,7 @@ void write_primitives_json(const std::filesystem::path& path, const std::vector<
                    {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},
                    {"extents", {p.extents.x(), p.extents.y(), p.extents.z()}}});
   }
-  std::ofstream out(path);
-  require(out.good(), path.string(), ": cannot open for writing");
-  out << nlohmann::json{{"primitives", arr}}.dump(1) << "\n";
+  io::write_file_atomic(path, nlohmann::json{{"primitives", arr}}.dump(1) + "\n");
 }
 
 }  // namespace hemline::filter

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "hemline/core/error.hpp"
+#include "hemline/io/output.hpp"
 
 namespace hemline::io::detail {
 
@@ -89,22 +90,7 @@ std::string read_text(const std::filesystem::path& path) {
 }
 
 void write_bytes(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp-hemline";
-  {
-    File f(std::fopen(tmp.c_str(), "wb"));
-    require(f != nullptr, path.string(), ": cannot open for writing (",
-            std::error_code(errno, std::generic_category()).message(), ")");
-    require(std::fwrite(bytes.data(), 1, bytes.size(), f.get()) == bytes.size(), path.string(),
-            ": write failed (disk full?)");
-    require(std::fflush(f.get()) == 0, path.string(), ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    fail(path.string(), ": cannot move the written file into place");
-  }
+  write_file_atomic(path, bytes);
 }
 
 void write_text(const std::filesystem::path& path, const std::string& text) {

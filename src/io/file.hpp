@@ -31,7 +31,7 @@ class MappedFile {
   std::vector<std::uint8_t> fallback_;
 };
 std::string read_text(const std::filesystem::path& path);
-/// Writes atomically (temporary file in the same directory, then rename).
+/// Writes atomically and checked (io::write_file_atomic).
 void write_bytes(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
 void write_text(const std::filesystem::path& path, const std::string& text);
 

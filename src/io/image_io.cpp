@@ -6,8 +6,20 @@
 #include <opencv2/imgproc.hpp>
 
 #include "hemline/core/error.hpp"
+#include "hemline/io/output.hpp"
 
 namespace hemline::io {
+
+namespace {
+
+// Encodes in memory, then writes atomically: a failed write leaves the old file as it was.
+void write_png(const std::filesystem::path& path, const cv::Mat& m) {
+  std::vector<std::uint8_t> buf;
+  require(cv::imencode(".png", m, buf), path.string(), ": cannot encode the image as PNG");
+  write_file_atomic(path, buf);
+}
+
+}  // namespace
 
 namespace {
 void check_readable(const std::filesystem::path& path) {
@@ -54,7 +66,7 @@ void write_depth_png(const std::filesystem::path& path, const DepthImage& depth,
       row[u] = static_cast<std::uint16_t>(q);
     }
   }
-  require(cv::imwrite(path.string(), m), path.string(), ": cannot write PNG");
+  write_png(path, m);
 }
 
 void write_label_png(const std::filesystem::path& path, const LabelImage& labels) {
@@ -69,7 +81,7 @@ void write_label_png(const std::filesystem::path& path, const LabelImage& labels
       row[u] = static_cast<std::uint16_t>(l);
     }
   }
-  require(cv::imwrite(path.string(), m), path.string(), ": cannot write PNG");
+  write_png(path, m);
 }
 
 LabelImage read_label_png(const std::filesystem::path& path) {
@@ -107,7 +119,7 @@ void write_color_png(const std::filesystem::path& path, const ColorImage& image)
       row[u] = cv::Vec3b(c.b, c.g, c.r);
     }
   }
-  require(cv::imwrite(path.string(), m), path.string(), ": cannot write PNG");
+  write_png(path, m);
 }
 
 ColorImage colorize_depth(const DepthImage& depth, double z_min, double z_max) {

@@ -9,6 +9,7 @@
 #include "hemline/core/hash.hpp"
 #include "hemline/io/image_io.hpp"
 #include "hemline/io/json.hpp"
+#include "hemline/io/output.hpp"
 #include "hemline/io/sequence.hpp"
 
 namespace hemline::sim {
@@ -247,9 +248,7 @@ RecordSummary record_sequence(Workcell& cell, const Script& script,
               {"script", script.source},
               {"events", sum.events},
               {"final_state", json::parse(sum.final_state_json)}};
-  std::ofstream rec(dir / "record.json");
-  rec << out.dump(2) << "\n";
-  require(rec.good(), (dir / "record.json").string(), ": cannot write the recording summary");
+  io::write_file_atomic(dir / "record.json", out.dump(2) + "\n");
   return sum;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -104,27 +105,38 @@ StudyRun run_held_study(const HeldTrialSettings& st, const HeldStudyOptions& o) 
   study.settings = to_json(st);
   for (int k = 0; k < o.trials; ++k) study.seeds.push_back(o.seed + static_cast<std::uint64_t>(k));
   const fs::path figures = o.run.dir.empty() ? fs::path() : o.run.dir / "figures";
+  std::mutex mu;
+  std::vector<std::string> warnings;
   study.run = [&](int k, std::uint64_t seed) {
     const HeldTrial t = run_held_trial(st, seed, !figures.empty());
     json r = json::parse(to_json(t));
     r["trial"] = k;
+    // A picture that cannot be written is reported, the trial's result kept.
     if (!figures.empty()) {
-      const std::string name = std::to_string(k);
-      if (t.initial_capture && (k < o.figures || (o.figures > 0 && !t.v1_towards_opening))) {
-        fs::create_directories(figures);
-        detect::write_initial_grasp_figure(figures / (name + "_initial.png"), *t.initial_capture,
-                                           t.initial);
-      }
-      if (t.capture && t.detection &&
-          (k < o.figures || (o.figures > 0 && t.initial_ok && !t.detected))) {
-        fs::create_directories(figures);
-        detect::write_held_figure(figures / (name + ".png"), *t.capture, *t.detection, t.truth_rim,
-                                  &t.boundary);
+      try {
+        const std::string name = std::to_string(k);
+        if (t.initial_capture && (k < o.figures || (o.figures > 0 && !t.v1_towards_opening))) {
+          fs::create_directories(figures);
+          detect::write_initial_grasp_figure(figures / (name + "_initial.png"), *t.initial_capture,
+                                             t.initial);
+        }
+        if (t.capture && t.detection &&
+            (k < o.figures || (o.figures > 0 && t.initial_ok && !t.detected))) {
+          fs::create_directories(figures);
+          detect::write_held_figure(figures / (name + ".png"), *t.capture, *t.detection,
+                                    t.truth_rim, &t.boundary);
+        }
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mu);
+        warnings.push_back(to_message("trial ", k, ": ", e.what()));
       }
     }
     return r.dump();
   };
-  return run_study(study, o.run);
+  study.check_kept = [](const std::string& result) { held_outcome(result); };
+  StudyRun run = run_study(study, o.run);
+  run.warnings = std::move(warnings);
+  return run;
 }
 
 std::string share_text(int a, int b) {

@@ -232,7 +232,16 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
         require(r.seed == study.seeds[static_cast<std::size_t>(i)], jpath.string(), ": trial ", i,
                 " was run with seed ", r.seed, ", but this run's trial ", i, " has seed ",
                 study.seeds[static_cast<std::size_t>(i)], "; resume with the same seed");
-        if (r.ok()) kept.emplace(i, std::move(r));
+        if (!r.ok()) continue;
+        if (study.check_kept) {
+          try {
+            study.check_kept(r.result);
+          } catch (const std::exception& e) {
+            fail(jpath.string(), ": the kept trial ", i, " is not a result of this study (",
+                 e.what(), "); mend or remove its line, or run without --resume");
+          }
+        }
+        kept.emplace(i, std::move(r));
       }
       journal.emplace(jpath);
       if (j.torn_bytes > 0) {
@@ -271,7 +280,7 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
     progress.last = nullptr;
   };
   for (auto& [i, r] : kept) {
-    report(r);
+    report(r);  // before any worker starts: an exception here leaves no thread behind
     results.push_back(std::move(r));
   }
 
@@ -321,18 +330,19 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
     }
     if (all_done) break;
     if (failure) continue;  // draining after a journal failure
+    // A journal that cannot be written, or a progress callback that throws, stops the study:
+    // the workers finish their trials and are joined before the error leaves.
     try {
       std::string lines;
       for (const auto& r : batch) lines += record_line(r);
       if (journal) journal->append(lines);
+      for (auto& r : batch) {
+        report(r);
+        results.push_back(std::move(r));
+      }
     } catch (...) {
       failure = std::current_exception();
       stop = true;
-      continue;
-    }
-    for (auto& r : batch) {
-      report(r);
-      results.push_back(std::move(r));
     }
   }
   for (auto& th : pool) th.join();

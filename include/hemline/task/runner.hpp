@@ -70,11 +70,17 @@ struct Study {
   std::vector<std::uint64_t> seeds;
   /// Runs trial `index` with `seed`; returns its JSON object. Called from worker threads.
   std::function<std::string(int index, std::uint64_t seed)> run;
+  /// Optional: checks a kept trial's result on --resume (throws what is wrong with it); a kept
+  /// result it rejects makes the resume an error naming the journal and the trial.
+  std::function<void(const std::string& result)> check_kept;
 };
 
 struct StudyRun {
   std::vector<TrialRecord> trials;  ///< this run's (its shard's), by index
   int repaired_bytes = 0;           ///< a torn last journal line that was cut off
+  /// What went wrong without failing a trial (e.g. a figure that could not be written): the
+  /// verb reports each and exits non-zero.
+  std::vector<std::string> warnings;
   int errors() const;
 };
 
