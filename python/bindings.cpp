@@ -5,6 +5,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
+#include <map>
+#include <memory>
 
 #include "convert.hpp"
 #include "hemline/core/camera.hpp"
@@ -44,8 +46,77 @@ std::vector<py::ssize_t> channel_shape(const OrganizedCloud& c, int comps) {
   return s;
 }
 
+// Views of a cloud's channels (no copy) that never dangle. Each view's base is a ViewPin that
+// keeps the cloud's Python object alive and is registered under the cloud's address and
+// channel. Before a binding lets C++ reallocate or replace a channel (apply_filter, enable_*,
+// assigning Frame.cloud), detach_views() moves the channel's buffer into the pins of its live
+// views (they keep showing it: a snapshot, valid memory) and gives the cloud a copy, so a view
+// never aliases memory the cloud has freed or handed on (apply_filter's spare buffers).
+enum class Channel { Xyz, Rgb, Normal, Label, Intensity };
+
+struct ViewPin {
+  const OrganizedCloud* cloud = nullptr;
+  Channel channel = Channel::Xyz;
+  py::object owner;              ///< the cloud's Python object while the view shows its buffer
+  std::shared_ptr<void> stolen;  ///< the buffer after detach_views
+  ~ViewPin();
+};
+
+std::multimap<const OrganizedCloud*, ViewPin*>& pins() {
+  static std::multimap<const OrganizedCloud*, ViewPin*> p;  // guarded by the GIL
+  return p;
+}
+
+ViewPin::~ViewPin() {
+  if (!cloud) return;
+  auto [a, b] = pins().equal_range(cloud);
+  for (auto it = a; it != b; ++it)
+    if (it->second == this) {
+      pins().erase(it);
+      break;
+    }
+}
+
 template <class T>
-py::array view(py::object owner, const OrganizedCloud& c, T* data, int comps) {
+void steal(std::vector<T>& channel, const std::vector<ViewPin*>& holders) {
+  auto kept = std::make_shared<std::vector<T>>(std::move(channel));
+  channel = *kept;  // the cloud goes on with a copy
+  for (ViewPin* p : holders) {
+    p->stolen = kept;
+    p->owner = py::none();
+    p->cloud = nullptr;
+  }
+}
+
+/// Call before C++ may reallocate or replace `c`'s channels.
+void detach_views(OrganizedCloud& c) {
+  auto [a, b] = pins().equal_range(&c);
+  std::map<Channel, std::vector<ViewPin*>> by;
+  for (auto it = a; it != b; ++it) by[it->second->channel].push_back(it->second);
+  pins().erase(a, b);
+  for (const auto& [ch, holders] : by) {
+    switch (ch) {
+      case Channel::Xyz:
+        steal(c.xyz(), holders);
+        break;
+      case Channel::Rgb:
+        steal(c.rgb(), holders);
+        break;
+      case Channel::Normal:
+        steal(c.normal(), holders);
+        break;
+      case Channel::Label:
+        steal(c.label(), holders);
+        break;
+      case Channel::Intensity:
+        steal(c.intensity(), holders);
+        break;
+    }
+  }
+}
+
+template <class T>
+py::array view(py::object owner, const OrganizedCloud& c, Channel ch, T* data, int comps) {
   const auto shape = channel_shape(c, comps);
   std::vector<py::ssize_t> strides(shape.size());
   py::ssize_t s = sizeof(T);
@@ -53,7 +124,10 @@ py::array view(py::object owner, const OrganizedCloud& c, T* data, int comps) {
     strides[static_cast<std::size_t>(i)] = s;
     s *= shape[static_cast<std::size_t>(i)];
   }
-  return py::array(py::dtype::of<T>(), shape, strides, data, owner);
+  auto* pin = new ViewPin{&c, ch, owner, nullptr};
+  pins().emplace(&c, pin);
+  py::capsule base(pin, [](void* p) { delete static_cast<ViewPin*>(p); });
+  return py::array(py::dtype::of<T>(), shape, strides, data, base);
 }
 
 template <class T>
@@ -206,6 +280,7 @@ void bind_filter(py::module_& m) {
          OrganizedCloud& cloud, py::object depth, int threads, bool reference) {
         DepthImage d;
         const bool has_depth = !depth.is_none();
+        detach_views(cloud);  // the filter compacts the channels through spare buffers
         if (has_depth)
           d = depth_from_numpy(
               depth.cast<py::array_t<float, py::array::c_style | py::array::forcecast>>());
@@ -411,7 +486,7 @@ PYBIND11_MODULE(_hemline, m) {
           "xyz",
           [](py::object self) {
             auto& c = self.cast<OrganizedCloud&>();
-            return view(self, c, c.xyz().data()->data(), 3);
+            return view(self, c, Channel::Xyz, c.xyz().data()->data(), 3);
           },
           [](OrganizedCloud& c, py::array_t<float, py::array::c_style | py::array::forcecast> a) {
             assign(c, c.xyz().data()->data(), a, 3, "xyz");
@@ -421,11 +496,14 @@ PYBIND11_MODULE(_hemline, m) {
           [](py::object self) -> py::object {
             auto& c = self.cast<OrganizedCloud&>();
             if (!c.has_rgb()) return py::none();
-            return view(self, c, reinterpret_cast<std::uint8_t*>(c.rgb().data()), 3);
+            return view(self, c, Channel::Rgb, reinterpret_cast<std::uint8_t*>(c.rgb().data()), 3);
           },
           [](OrganizedCloud& c,
              py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> a) {
-            if (!c.has_rgb()) c.enable_rgb();
+            if (!c.has_rgb()) {
+              detach_views(c);
+              c.enable_rgb();
+            }
             assign(c, reinterpret_cast<std::uint8_t*>(c.rgb().data()), a, 3, "rgb");
           })
       .def_property(
@@ -433,10 +511,13 @@ PYBIND11_MODULE(_hemline, m) {
           [](py::object self) -> py::object {
             auto& c = self.cast<OrganizedCloud&>();
             if (!c.has_normal()) return py::none();
-            return view(self, c, c.normal().data()->data(), 3);
+            return view(self, c, Channel::Normal, c.normal().data()->data(), 3);
           },
           [](OrganizedCloud& c, py::array_t<float, py::array::c_style | py::array::forcecast> a) {
-            if (!c.has_normal()) c.enable_normal();
+            if (!c.has_normal()) {
+              detach_views(c);
+              c.enable_normal();
+            }
             assign(c, c.normal().data()->data(), a, 3, "normal");
           })
       .def_property(
@@ -444,11 +525,14 @@ PYBIND11_MODULE(_hemline, m) {
           [](py::object self) -> py::object {
             auto& c = self.cast<OrganizedCloud&>();
             if (!c.has_label()) return py::none();
-            return view(self, c, c.label().data(), 1);
+            return view(self, c, Channel::Label, c.label().data(), 1);
           },
           [](OrganizedCloud& c,
              py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast> a) {
-            if (!c.has_label()) c.enable_label();
+            if (!c.has_label()) {
+              detach_views(c);
+              c.enable_label();
+            }
             assign(c, c.label().data(), a, 1, "label");
           })
       .def_property(
@@ -456,10 +540,13 @@ PYBIND11_MODULE(_hemline, m) {
           [](py::object self) -> py::object {
             auto& c = self.cast<OrganizedCloud&>();
             if (!c.has_intensity()) return py::none();
-            return view(self, c, c.intensity().data(), 1);
+            return view(self, c, Channel::Intensity, c.intensity().data(), 1);
           },
           [](OrganizedCloud& c, py::array_t<float, py::array::c_style | py::array::forcecast> a) {
-            if (!c.has_intensity()) c.enable_intensity();
+            if (!c.has_intensity()) {
+              detach_views(c);
+              c.enable_intensity();
+            }
             assign(c, c.intensity().data(), a, 1, "intensity");
           })
       .def("valid_only", &OrganizedCloud::valid_only)
@@ -564,7 +651,14 @@ PYBIND11_MODULE(_hemline, m) {
   py::class_<Frame>(m, "Frame",
                     "One observation: organized cloud (world frame), colour, depth, camera, time")
       .def(py::init<>())
-      .def_readwrite("cloud", &Frame::cloud)
+      .def_property(
+          "cloud", [](Frame& f) -> OrganizedCloud& { return f.cloud; },
+          [](Frame& f, const OrganizedCloud& c) {
+            if (&c == &f.cloud) return;
+            detach_views(f.cloud);  // the old cloud's views keep its buffers
+            f.cloud = c;
+          },
+          py::return_value_policy::reference_internal)
       .def_readwrite("camera", &Frame::camera)
       .def_readwrite("time_s", &Frame::time_s)
       .def_property(
@@ -593,7 +687,7 @@ PYBIND11_MODULE(_hemline, m) {
       },
       py::arg("depth"), py::arg("camera"), py::arg("color") = py::none(), py::arg("time_s") = 0.0);
 
-  py::class_<sim::SyntheticScene>(m, "sim::SyntheticScene",
+  py::class_<sim::SyntheticScene>(m, "SyntheticScene",
                                   "Analytic table/box/sphere scene, ray-cast exactly")
       .def_static("tabletop", &sim::SyntheticScene::tabletop, py::arg("seed") = 0)
       .def_static("default_camera", &sim::SyntheticScene::default_camera)
