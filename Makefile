@@ -46,7 +46,7 @@ bench:
 	PYTHONPATH=build/python /usr/bin/python3 bench/held_py_bench.py
 	bench/cmaes_bench.sh build out/cmaes-bench
 
-## libFuzzer + ASan/UBSan on the PCD and PLY readers (60 s each)
+## libFuzzer + ASan/UBSan on every reader (60 s each)
 fuzz: deps
 	scripts/fuzz.sh 60
 

@@ -26,7 +26,23 @@ install(FILES ${py_files} DESTINATION ${HEMLINE_PYTHON_INSTALL_DIR}/hemline)
 if(HEMLINE_BUILD_TESTS)
   add_test(NAME python_tests
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(python_tests PROPERTIES
-    LABELS python
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HEMLINE_CLI=$<TARGET_FILE:hemline>;HEMLINE_DEFAULT_SHARED_DATA=${HEMLINE_DEFAULT_SHARED_DATA}")
+  set(test_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HEMLINE_CLI=$<TARGET_FILE:hemline>;HEMLINE_DEFAULT_SHARED_DATA=${HEMLINE_DEFAULT_SHARED_DATA}")
+  set_tests_properties(python_tests PROPERTIES LABELS python ENVIRONMENT "${test_env}")
+  # Hostile input (tests/hostile): every case crashed, hung or lied before it was fixed.
+  add_test(NAME hostile_tests
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/hostile)
+  set_tests_properties(hostile_tests PROPERTIES LABELS "hostile" ENVIRONMENT "${test_env}")
+  # The Python views' lifetime tests under valgrind: an invalid read or write fails them.
+  find_program(VALGRIND valgrind)
+  if(VALGRIND)
+    add_test(NAME python_lifetime_valgrind
+             COMMAND ${VALGRIND} --error-exitcode=9 --leak-check=no -q
+                     --suppressions=${PROJECT_SOURCE_DIR}/tests/hostile/valgrind.supp
+                     ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_lifetime.py)
+    set_tests_properties(python_lifetime_valgrind PROPERTIES
+      LABELS "python;hostile;slow" ENVIRONMENT "${test_env};PYTHONMALLOC=malloc" TIMEOUT 600)
+  else()
+    message(WARNING "valgrind not found: the Python lifetime tests run without it")
+  endif()
 endif()

@@ -55,8 +55,8 @@ detect::Polygon2 polygon_from(py::array_t<double, py::array::c_style | py::array
   return p;
 }
 
-template <class T>
-Image<T> image_from(py::array_t<T, py::array::c_style | py::array::forcecast> a, const char* what) {
+template <class T, int Flags>
+Image<T> image_from(const py::array_t<T, Flags>& a, const char* what) {
   require(a.ndim() == 2, what, ": expected an H x W array, got ndim ", a.ndim());
   Image<T> im(static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)));
   std::memcpy(im.data(), a.data(), im.size() * sizeof(T));
@@ -75,7 +75,8 @@ py::array_t<T> array_of(const Image<T>& im) {
 void bind_detect(py::module_& m) {
   m.def(
       "zhang_suen_thinning",
-      [](py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> img) {
+      [](const py::object& img_in) {
+        const auto img = int_array<std::uint8_t>(img_in, "image");
         return array_of(vision::zhang_suen_thinning(image_from(img, "zhang_suen_thinning")));
       },
       py::arg("image"), "Zhang & Suen thinning of an H x W uint8 image (non-zero = set) -> 0/1");
@@ -113,7 +114,8 @@ void bind_detect(py::module_& m) {
       "All simple cycles of a multigraph (edge-id lists; loops and parallel edges allowed)");
   m.def(
       "skeleton_graph",
-      [](py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> thinned) {
+      [](const py::object& thinned_in) {
+        const auto thinned = int_array<std::uint8_t>(thinned_in, "thinned image");
         const topology::SkeletonGraph g =
             topology::skeleton_graph(image_from(thinned, "skeleton_graph"));
         py::dict d;

@@ -188,8 +188,9 @@ void bind_sim(py::module_& m) {
       "A garment sewn from its pattern: vertices, triangles, openings {name: loop}, skeleton");
   m.def(
       "boundary_loops",
-      [](py::array_t<double, py::array::c_style | py::array::forcecast> v,
-         py::array_t<int, py::array::c_style | py::array::forcecast> t, double weld) {
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> v, const py::object& t_in,
+         double weld) {
+        const auto t = int_array<int>(t_in, "triangles");
         TriangleMesh mesh = mesh_from(v, t);
         if (weld > 0) mesh = sim::weld_vertices(mesh, weld);
         return sim::boundary_loops(mesh);
@@ -220,8 +221,9 @@ void bind_sim(py::module_& m) {
 
   py::class_<sim::Cloth>(m, "Cloth", "XPBD cloth scene (thesis workcell); step it with step(dt)")
       .def(py::init([](py::array_t<double, py::array::c_style | py::array::forcecast> v,
-                       py::array_t<int, py::array::c_style | py::array::forcecast> t,
-                       const std::string& material, int substeps, bool self_collision) {
+                       const py::object& t_in, const std::string& material, int substeps,
+                       bool self_collision) {
+             const auto t = int_array<int>(t_in, "triangles");
              require(material == "knit" || material == "woven", "Cloth: material '", material,
                      "' is not one of knit, woven");
              const TriangleMesh mesh = mesh_from(v, t);

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
+#include <cstring>
 #include <map>
 #include <memory>
 
@@ -130,9 +131,9 @@ py::array view(py::object owner, const OrganizedCloud& c, Channel ch, T* data, i
   return py::array(py::dtype::of<T>(), shape, strides, data, base);
 }
 
-template <class T>
-void assign(OrganizedCloud& c, T* dst, py::array_t<T, py::array::c_style | py::array::forcecast> a,
-            int comps, const char* name) {
+template <class T, int Flags>
+void assign(OrganizedCloud& c, T* dst, const py::array_t<T, Flags>& a, int comps,
+            const char* name) {
   const std::size_t want = c.size() * static_cast<std::size_t>(comps);
   require(static_cast<std::size_t>(a.size()) == want, "OrganizedCloud.", name, ": array has ",
           a.size(), " values, the cloud needs ", want, " (", c.height(), " x ", c.width(),
@@ -156,8 +157,8 @@ py::array_t<std::uint8_t> color_to_numpy(const ColorImage& c) {
   std::memcpy(a.mutable_data(), c.data(), c.size() * 3);
   return a;
 }
-ColorImage color_from_numpy(
-    py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> a) {
+ColorImage color_from_numpy(const py::object& a_in) {
+  const auto a = int_array<std::uint8_t>(a_in, "colour image");
   require(a.ndim() == 3 && a.shape(2) == 3, "colour image must be an H x W x 3 uint8 array");
   ColorImage c(static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)));
   std::memcpy(c.data(), a.data(), c.size() * 3);
@@ -186,7 +187,8 @@ py::dict mesh_dict(const TriangleMesh& m) {
 }
 
 TriangleMesh mesh_from(py::array_t<double, py::array::c_style | py::array::forcecast> v,
-                       py::array_t<int, py::array::c_style | py::array::forcecast> t) {
+                       const py::object& triangles) {
+  const auto t = int_array<int>(triangles, "triangles");
   require(v.ndim() == 2 && v.shape(1) == 3, "vertices must be an N x 3 array");
   require(t.ndim() == 2 && t.shape(1) == 3, "triangles must be an M x 3 integer array");
   TriangleMesh m;
@@ -441,7 +443,28 @@ void bind_model(py::module_& m) {
 PYBIND11_MODULE(_hemline, m) {
   m.doc() = "hemline core and io";
   m.attr("__version__") = HEMLINE_VERSION;
-  py::register_exception<InvalidArgument>(m, "InvalidArgument", PyExc_ValueError);
+  // hemline's errors are ValueErrors. Messages can hold bytes of the input that are not UTF-8
+  // (a file name, a description): decoded with replacement characters, never an empty error.
+  static py::exception<InvalidArgument> invalid(m, "InvalidArgument", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    auto raise = [](PyObject* type, const char* what) {
+      PyObject* msg =
+          PyUnicode_DecodeUTF8(what, static_cast<Py_ssize_t>(std::strlen(what)), "replace");
+      PyErr_SetObject(type, msg);
+      Py_XDECREF(msg);
+    };
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InvalidArgument& e) {
+      raise(invalid.ptr(), e.what());
+    } catch (const std::out_of_range& e) {  // e.g. std::stoi of a huge number
+      raise(PyExc_ValueError, e.what());
+    } catch (const std::overflow_error& e) {
+      raise(PyExc_ValueError, e.what());
+    } catch (const std::length_error& e) {  // a size no buffer can have
+      raise(PyExc_ValueError, e.what());
+    }
+  });
   bind_filter(m);
   bind_model(m);
   bind_policy(m);
@@ -498,8 +521,8 @@ PYBIND11_MODULE(_hemline, m) {
             if (!c.has_rgb()) return py::none();
             return view(self, c, Channel::Rgb, reinterpret_cast<std::uint8_t*>(c.rgb().data()), 3);
           },
-          [](OrganizedCloud& c,
-             py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> a) {
+          [](OrganizedCloud& c, const py::object& a_in) {
+            const auto a = int_array<std::uint8_t>(a_in, "OrganizedCloud.rgb");
             if (!c.has_rgb()) {
               detach_views(c);
               c.enable_rgb();
@@ -527,8 +550,8 @@ PYBIND11_MODULE(_hemline, m) {
             if (!c.has_label()) return py::none();
             return view(self, c, Channel::Label, c.label().data(), 1);
           },
-          [](OrganizedCloud& c,
-             py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast> a) {
+          [](OrganizedCloud& c, const py::object& a_in) {
+            const auto a = int_array<std::uint32_t>(a_in, "OrganizedCloud.label");
             if (!c.has_label()) {
               detach_views(c);
               c.enable_label();
@@ -709,6 +732,7 @@ PYBIND11_MODULE(_hemline, m) {
         h["fields"] = fields;
         h["encoding"] = std::string(io::to_string(f.header.encoding));
         h["ignored_fields"] = f.ignored_fields;
+        h["viewpoint"] = f.header.viewpoint;
         return py::make_tuple(std::move(f.cloud), h);
       },
       py::arg("path"), "(cloud, header dict)");
@@ -737,8 +761,9 @@ PYBIND11_MODULE(_hemline, m) {
   m.def(
       "write_ply_mesh",
       [](const std::filesystem::path& p,
-         py::array_t<double, py::array::c_style | py::array::forcecast> v,
-         py::array_t<int, py::array::c_style | py::array::forcecast> t, const std::string& enc) {
+         py::array_t<double, py::array::c_style | py::array::forcecast> v, const py::object& t_in,
+         const std::string& enc) {
+        const auto t = int_array<int>(t_in, "triangles");
         io::write_ply(p, mesh_from(v, t), io::parse_ply_encoding(enc));
       },
       py::arg("path"), py::arg("vertices"), py::arg("triangles"), py::arg("encoding") = "binary");
@@ -748,8 +773,8 @@ PYBIND11_MODULE(_hemline, m) {
   m.def(
       "write_obj",
       [](const std::filesystem::path& p,
-         py::array_t<double, py::array::c_style | py::array::forcecast> v,
-         py::array_t<int, py::array::c_style | py::array::forcecast> t) {
+         py::array_t<double, py::array::c_style | py::array::forcecast> v, const py::object& t_in) {
+        const auto t = int_array<int>(t_in, "triangles");
         io::write_obj(p, mesh_from(v, t));
       },
       py::arg("path"), py::arg("vertices"), py::arg("triangles"));
@@ -773,8 +798,8 @@ PYBIND11_MODULE(_hemline, m) {
       py::arg("path"));
   m.def(
       "write_color_png",
-      [](const std::filesystem::path& p,
-         py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> c) {
+      [](const std::filesystem::path& p, const py::object& c_in) {
+        const auto c = int_array<std::uint8_t>(c_in, "image");
         io::write_color_png(p, color_from_numpy(c));
       },
       py::arg("path"), py::arg("image"));

@@ -9,12 +9,13 @@ set -euo pipefail
 packages=(
   cmake ninja-build g++ make pkg-config
   clang clang-format libclang-rt-14-dev        # formatting check, libFuzzer + ASan/UBSan
-  libeigen3-dev
+  libeigen3-dev libre2-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
-  nlohmann-json3-dev liblzf-dev libpugixml-dev liburdfdom-dev liborocos-kdl-dev
+  nlohmann-json3-dev liblzf-dev libpugixml-dev liburdfdom-dev libconsole-bridge-dev liborocos-kdl-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   doxygen                                      # the API reference (make docs), checked in CI
+  valgrind                                     # the Python views' lifetime tests
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev libpagmo-dev python3-cmaes libbullet-dev libembree-dev libopencv-contrib-dev

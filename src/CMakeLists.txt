@@ -11,6 +11,7 @@ hemline_add_module(io
 # urdfdom and orocos-kdl are located directly (their CMake configs are not needed).
 find_path(URDFDOM_INCLUDE_DIR urdf_parser/urdf_parser.h)
 find_library(URDFDOM_MODEL_LIBRARY urdfdom_model REQUIRED)
+find_library(CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)  # urdfdom's logging
 find_path(KDL_INCLUDE_DIR kdl/tree.hpp REQUIRED)
 find_library(KDL_LIBRARY orocos-kdl REQUIRED)
 hemline_add_module(vision
@@ -23,10 +24,14 @@ hemline_add_module(vision
 set_source_files_properties(vision/depth_edges.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-math-errno;-fno-trapping-math")
 
+# RE2 (linear-time regular expressions) is located through pkg-config (Debian ships no CMake config).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(RE2 REQUIRED IMPORTED_TARGET re2)
 hemline_add_module(robot
-  SOURCES robot/primitive.cpp robot/robot.cpp robot/model.cpp
+  SOURCES robot/primitive.cpp robot/robot.cpp robot/model.cpp robot/pattern.cpp
   PUBLIC_DEPS hemline::core Eigen3::Eigen
-  PRIVATE_DEPS hemline::io pugixml nlohmann_json::nlohmann_json ${URDFDOM_MODEL_LIBRARY} ${KDL_LIBRARY})
+  PRIVATE_DEPS hemline::io pugixml nlohmann_json::nlohmann_json ${URDFDOM_MODEL_LIBRARY} ${KDL_LIBRARY}
+               ${CONSOLE_BRIDGE_LIBRARY} PkgConfig::RE2)
 target_include_directories(hemline_robot SYSTEM PRIVATE ${URDFDOM_INCLUDE_DIR} ${KDL_INCLUDE_DIR})
 
 hemline_add_module(filter

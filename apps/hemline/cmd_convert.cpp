@@ -59,8 +59,11 @@ void add_convert(CLI::App& app) {
     OrganizedCloud cloud;
     TriangleMesh mesh;
     bool is_mesh = false;
+    std::array<double, 7> viewpoint = io::kIdentityViewpoint;
     if (ie == ".pcd") {
-      cloud = io::read_pcd(in);
+      io::PcdFile f = io::read_pcd_file(in);
+      cloud = std::move(f.cloud);
+      viewpoint = f.header.viewpoint;
     } else if (ie == ".ply") {
       io::PlyFile f = io::read_ply(in);
       is_mesh = !f.mesh.triangles.empty();
@@ -86,11 +89,14 @@ void add_convert(CLI::App& app) {
         io::write_ply(out, mesh, enc);
       else
         io::write_ply(out, cloud, enc);
+      if (viewpoint != io::kIdentityViewpoint)
+        std::cerr << "hemline: note: " << in.string()
+                  << "'s VIEWPOINT is not kept (PLY has no viewpoint)\n";
     } else {
       require(!is_mesh, out.string(), ": PCD holds clouds; a mesh converts to .ply or .obj");
       const auto enc = o->encoding.empty() ? io::PcdEncoding::kBinaryCompressed
                                            : io::parse_pcd_encoding(o->encoding);
-      io::write_pcd(out, cloud, enc);
+      io::write_pcd(out, cloud, enc, viewpoint);
     }
     std::cout << "wrote " << out.string() << "\n";
   });

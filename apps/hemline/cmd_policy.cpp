@@ -92,17 +92,24 @@ void run_pipe(const PipeOptions& po) {
       msg << "\n";
     }
     std::cout << msg.str() << std::flush;
+    word.clear();
     std::cin >> word;
+    require(static_cast<bool>(std::cin), "pipe: the peer closed the pipe (expected TELL or STOP)");
     if (word == "STOP") {
       stopped = true;
       break;
     }
     require(word == "TELL", "pipe: expected TELL or STOP, got '", word, "'");
     values.resize(xs.size());
-    for (auto& v : values) {
+    for (std::size_t k = 0; k < values.size(); ++k) {
       std::string tok;
       std::cin >> tok;
-      v = std::strtod(tok.c_str(), nullptr);  // accepts nan / inf
+      require(static_cast<bool>(std::cin), "pipe: TELL ended after ", k, " of ", values.size(),
+              " values (the peer closed the pipe?)");
+      char* end = nullptr;
+      values[k] = std::strtod(tok.c_str(), &end);  // accepts nan / inf
+      require(end && *end == '\0' && end != tok.c_str(), "pipe: TELL value ", k, " '", tok,
+              "' is not a number");
     }
     t0 = cpu_seconds();
     es.tell(values);

@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/core/hash.hpp"
 #include "hemline/io/obj.hpp"
 #include "hemline/io/output.hpp"
 #include "hemline/io/ply.hpp"
@@ -210,6 +211,15 @@ void run_record(const RecordCliOptions& o) {
   sim::RecordOptions ro;
   ro.seed = o.seed;
   ro.resume = o.resume;
+  // What made the recording, for --resume: the files and their contents.
+  auto file_of = [](const std::string& path) -> json {
+    if (path.empty()) return "built-in";
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return json{{"path", path}, {"fnv1a", fnv1a(ss.str())}};
+  };
+  ro.settings = json{{"scene", file_of(o.scene)}, {"script", file_of(o.script)}}.dump();
   ro.preview_every = o.preview_every;
   const auto t0 = std::chrono::steady_clock::now();
   ro.progress = [&](int frames, double t, double total) {

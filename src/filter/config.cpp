@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <fstream>
 #include <limits>
-#include <regex>
 #include <sstream>
 
 #include "hemline/core/error.hpp"
+#include "hemline/io/json.hpp"
+#include "hemline/robot/pattern.hpp"
 #include "xml_util.hpp"
 
 namespace hemline::filter {
@@ -108,17 +109,22 @@ std::vector<Clause> to_dnf(const Formula& f, std::size_t max_clauses) {
 // ---------------------------------------------------------------------------------------------
 namespace {
 
+/// Formulas nested deeper than this are refused (a formula is evaluated and normalised
+/// recursively; a hostile file of 50 000 nested <not> would overflow the stack).
+constexpr int kMaxFormulaDepth = 64;
+constexpr std::size_t kMaxRegexLength = 4096;
+
 struct Parser {
   const std::string& text;
   const std::string& src;
   FilterConfig& cfg;
+  xml::LineIndex lines{text};
 
-  std::string at(const pugi::xml_node& n) const { return src + ": " + xml::where(text, n); }
+  std::string at(const pugi::xml_node& n) const {
+    return src + ": " + lines.where(xml::node_offset(n));
+  }
   int line_of(const pugi::xml_node& n) const {
-    int line = 1;
-    for (std::size_t i = 0; i < static_cast<std::size_t>(n.offset_debug()) && i < text.size(); ++i)
-      line += text[i] == '\n';
-    return line;
+    return static_cast<int>(lines.line(static_cast<std::size_t>(n.offset_debug())));
   }
 
   int group_index(const std::string& id, const std::string& w) const {
@@ -129,8 +135,10 @@ struct Parser {
     fail(w, ": unknown group id '", id, "'; declared groups: ", list.empty() ? "none" : list);
   }
 
-  Formula formula(const pugi::xml_node& n) const {
+  Formula formula(const pugi::xml_node& n, int depth = 1) const {
     const std::string w = at(n);
+    require(depth <= kMaxFormulaDepth, w, ": formulas nest deeper than ", kMaxFormulaDepth,
+            " levels; write them flatter");
     const std::string name = n.name();
     Formula f;
     if (name == "group") {
@@ -153,7 +161,7 @@ struct Parser {
                                       : Formula::Kind::kNot;
       for (const auto& c : n.children()) {
         if (c.type() == pugi::node_element)
-          f.children.push_back(formula(c));
+          f.children.push_back(formula(c, depth + 1));
         else
           require(c.type() == pugi::node_comment || is_blank(c), at(c),
                   ": unexpected text inside <", name, ">");
@@ -249,10 +257,12 @@ struct Parser {
     for (const auto& o : cfg.groups)
       require(o.id != g.id, w, ": group id '", g.id, "' is declared twice");
     g.regex = xml::required(n, "regex", w);
+    require(g.regex.size() <= kMaxRegexLength, w, ": the regex of group '", g.id, "' is ",
+            g.regex.size(), " characters long; at most ", kMaxRegexLength);
     try {
-      std::regex re(g.regex, std::regex::ECMAScript);
-    } catch (const std::regex_error& e) {
-      fail(w, ": regex \"", g.regex, "\" of group '", g.id, "' is invalid: ", e.what());
+      const robot::DescriptionPattern check(g.regex);
+    } catch (const InvalidArgument& e) {
+      fail(w, ": group '", g.id, "': ", e.what());
     }
     if (n.attribute("padding")) {
       g.padding_m = xml::number(n, "padding", w);
@@ -287,11 +297,8 @@ FilterConfig parse_filter_config(const std::string& text, const std::string& src
 }
 
 FilterConfig read_filter_config(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  require(in.good(), path.string(), ": cannot open for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_filter_config(ss.str(), path.string());
+  const std::string text_ = io::strict::read_text_file(path, "filter configuration");
+  return parse_filter_config(text_, path.string());
 }
 
 }  // namespace hemline::filter

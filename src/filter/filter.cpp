@@ -6,9 +6,9 @@
 #include <array>
 #include <bit>
 #include <cmath>
-#include <regex>
 
 #include "hemline/core/error.hpp"
+#include "hemline/robot/pattern.hpp"
 
 namespace hemline::filter {
 
@@ -16,15 +16,15 @@ using robot::Primitive;
 using robot::PrimitiveType;
 
 GroupAssignment assign_groups(const FilterConfig& cfg, std::span<const Primitive> prims) {
-  std::vector<std::regex> res;
-  for (const auto& g : cfg.groups) res.emplace_back(g.regex, std::regex::ECMAScript);
+  std::vector<robot::DescriptionPattern> res;
+  for (const auto& g : cfg.groups) res.emplace_back(g.regex);
   GroupAssignment a;
   a.group_of.assign(prims.size(), -1);
   a.primitives_per_group.assign(cfg.groups.size(), 0);
   for (std::size_t i = 0; i < prims.size(); ++i) {
     prims[i].validate("filter");
     for (std::size_t g = 0; g < res.size(); ++g) {
-      if (!std::regex_match(prims[i].description, res[g])) continue;
+      if (!res[g].full_match(prims[i].description)) continue;
       require(a.group_of[i] < 0, "filter: primitive '", prims[i].description,
               "' matches both group '", cfg.groups[static_cast<std::size_t>(a.group_of[i])].id,
               "' and group '", cfg.groups[g].id, "'; groups must be disjoint");
@@ -424,7 +424,9 @@ FilterResult apply_filter(const FilterConfig& cfg, std::span<const Primitive> pr
       const std::uint64_t vm = vmask[fi];
       std::fill(local.begin(), local.end(), 0);
       std::fill(tm.begin(), tm.end(), 0);
-      for (const auto& [p, co] : candidates) {
+      for (const auto& candidate : candidates) {
+        const auto& p = candidate.first;  // (not a structured binding: the lambda below uses it)
+        const Overlap co = candidate.second;
         const Overlap fo = co == Overlap::kInside
                                ? Overlap::kInside
                                : classify(ft.box, *p->prim, p->bounds, p->X_inv, p->pad);

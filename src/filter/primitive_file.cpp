@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "hemline/core/error.hpp"
+#include "hemline/io/json.hpp"
 #include "hemline/io/output.hpp"
 #include "xml_util.hpp"
 
@@ -61,12 +62,7 @@ Eigen::Matrix<double, N, 1> json_vec(const nlohmann::json& j, const char* key,
 }
 
 std::vector<Primitive> read_json(const std::string& text, const std::string& src) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    fail(src, ": malformed JSON at byte ", e.byte, ": ", e.what());
-  }
+  const nlohmann::json j = io::strict::parse_json(text, src);
   require(j.is_object() && j.contains("primitives") && j.size() == 1, src,
           ": expected an object with the single key 'primitives'");
   const auto& arr = j.at("primitives");
@@ -122,11 +118,8 @@ std::vector<Primitive> read_xml(const std::string& text, const std::string& src)
 }  // namespace
 
 std::vector<Primitive> read_primitives(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  require(in.good(), path.string(), ": cannot open for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text_ = io::strict::read_text_file(path, "primitives file");
+  const std::string text = text_;
   const auto first = text.find_first_not_of(" \t\r\n");
   require(first != std::string::npos, path.string(), ": file is empty");
   if (text[first] == '<') return read_xml(text, path.string());

@@ -3,36 +3,55 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <initializer_list>
 #include <pugixml.hpp>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "hemline/core/error.hpp"
 
 namespace hemline::filter::xml {
 
-inline std::string where(std::string_view text, std::size_t offset) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
+/// Line and column of byte offsets in one text, each found by a binary search over the line
+/// starts (built once: a file of many nodes is not scanned once per node).
+class LineIndex {
+ public:
+  explicit LineIndex(std::string_view text) {
+    starts_.push_back(0);
+    for (std::size_t i = 0; i < text.size(); ++i)
+      if (text[i] == '\n') starts_.push_back(i + 1);
   }
-  return to_message("line ", line, ", column ", col);
+  /// 1-based line of `offset`.
+  std::size_t line(std::size_t offset) const {
+    return static_cast<std::size_t>(std::upper_bound(starts_.begin(), starts_.end(), offset) -
+                                    starts_.begin());
+  }
+  std::string where(std::size_t offset) const {
+    const std::size_t l = line(offset);
+    return to_message("line ", l, ", column ", offset - starts_[l - 1] + 1);
+  }
+
+ private:
+  std::vector<std::size_t> starts_;
+};
+
+inline std::string where(std::string_view text, std::size_t offset) {
+  return LineIndex(text.substr(0, std::min(offset, text.size()))).where(offset);
 }
 
 /// Location of a node: for elements, the position of their '<' (pugixml's offset points at the
 /// name); for other nodes, their start.
-inline std::string where(std::string_view text, const pugi::xml_node& n) {
+inline std::size_t node_offset(const pugi::xml_node& n) {
   auto off = static_cast<std::size_t>(n.offset_debug());
   if (n.type() == pugi::node_element && off > 0) --off;
-  return where(text, off);
+  return off;
+}
+inline std::string where(std::string_view text, const pugi::xml_node& n) {
+  return where(text, node_offset(n));
 }
 
 /// Parses `text` (named `src` in errors) into `doc` and returns its root element.

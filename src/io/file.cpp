@@ -24,8 +24,7 @@ using File = std::unique_ptr<std::FILE, FileCloser>;
 }  // namespace
 
 std::vector<std::uint8_t> read_bytes(const std::filesystem::path& path) {
-  std::error_code ec;
-  require(!std::filesystem::is_directory(path, ec), path.string(), ": is a directory, not a file");
+  check_input_file(path);  // a pipe or device would block or never end
   File f(std::fopen(path.c_str(), "rb"));
   require(f != nullptr, path.string(), ": cannot open for reading (",
           std::error_code(errno, std::generic_category()).message(), ")");
@@ -44,8 +43,7 @@ std::vector<std::uint8_t> read_bytes(const std::filesystem::path& path) {
 }
 
 MappedFile::MappedFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  require(!std::filesystem::is_directory(path, ec), path.string(), ": is a directory, not a file");
+  check_input_file(path);  // a pipe or device would block or never end
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   require(fd >= 0, path.string(), ": cannot open for reading (",
           std::error_code(errno, std::generic_category()).message(), ")");

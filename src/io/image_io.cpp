@@ -23,9 +23,7 @@ void write_png(const std::filesystem::path& path, const cv::Mat& m) {
 
 namespace {
 void check_readable(const std::filesystem::path& path) {
-  std::error_code ec;
-  require(std::filesystem::is_regular_file(path, ec), path.string(),
-          ": no such file (or not a regular file)");
+  check_input_file(path);
 }
 }  // namespace
 

@@ -311,6 +311,34 @@ void decode_column(const Column& c, const std::uint8_t* p, std::size_t stride,
   }
 }
 
+// The length LZF data decompresses to (liblzf's format: a control byte c < 32 starts c + 1
+// literals; else a back reference of length (c >> 5) + 2, plus the next byte when c >> 5 is 7,
+// to an offset of ((c & 31) << 8 | next) + 1 bytes back). −1: a run or reference past the end of
+// the data; −2: a reference before the start of the output.
+std::int64_t lzf_decoded_size(const std::uint8_t* in, std::size_t n) {
+  std::size_t i = 0;
+  std::int64_t out = 0;
+  while (i < n) {
+    const unsigned c = in[i++];
+    if (c < 32) {
+      if (i + c + 1 > n) return -1;
+      i += c + 1;
+      out += c + 1;
+      continue;
+    }
+    std::int64_t len = c >> 5;
+    if (len == 7) {
+      if (i >= n) return -1;
+      len += in[i++];
+    }
+    if (i >= n) return -1;
+    const std::int64_t back = ((static_cast<std::int64_t>(c & 31) << 8) | in[i++]) + 1;
+    if (back > out) return -2;
+    out += len + 2;
+  }
+  return out;
+}
+
 std::string fmt_offset(const std::string& src, std::size_t off) {
   return hemline::to_message(src, ": byte offset ", off);
 }
@@ -381,6 +409,14 @@ PcdFile parse_pcd(std::span<const std::uint8_t> bytes, const std::string& src) {
     // LZF expands at most ~88x (264 bytes per 3-byte back reference).
     require(usize <= 100ULL * csize + 64, fmt_offset(src, h.data_offset), ": uncompressed size ",
             usize, " is impossible for ", csize, " bytes of LZF data");
+    // The stream's own length, by a pass over its control bytes that writes nothing: a header
+    // that claims more than the data holds is refused before anything is allocated.
+    const std::int64_t real = lzf_decoded_size(bytes.data() + h.data_offset + 8, csize);
+    require(real >= 0, fmt_offset(src, h.data_offset + 8), ": LZF data is corrupt (",
+            real == -1 ? "a run past the end of the data" : "a back reference before the start",
+            ")");
+    require(static_cast<std::uint64_t>(real) == usize, fmt_offset(src, h.data_offset + 8),
+            ": LZF data decompresses to ", real, " bytes, the header says ", usize);
   }
 
   OrganizedCloud& cloud = out.cloud;
@@ -418,6 +454,14 @@ PcdFile parse_pcd(std::span<const std::uint8_t> bytes, const std::string& src) {
     }
   } else {  // ascii: one point per line
     const auto* text = reinterpret_cast<const char*>(data);
+    // A file cut in the middle of its last line would read a shorter last number (12582912 →
+    // 12): PCD writers end every line, so an unterminated last line is refused.
+    {
+      std::size_t last = remaining;
+      while (last > 0 && (text[last - 1] == ' ' || text[last - 1] == '\t')) --last;
+      require(last == 0 || text[last - 1] == '\n', src,
+              ": the last line of the ascii data has no end (file cut short?)");
+    }
     std::size_t pos = 0, line_no = hp.lines, i = 0;
     std::vector<std::uint8_t> point(n == 0 ? 0 : point_step);
     std::vector<std::string_view> tok;
@@ -553,8 +597,15 @@ std::vector<OutField> out_fields(const OrganizedCloud& c) {
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_pcd(const OrganizedCloud& cloud, PcdEncoding encoding) {
+std::vector<std::uint8_t> encode_pcd(const OrganizedCloud& cloud, PcdEncoding encoding,
+                                     const std::array<double, 7>& viewpoint) {
   cloud.validate("encode_pcd");
+  std::string vp;
+  for (double v : viewpoint) {
+    require(std::isfinite(v), "encode_pcd: VIEWPOINT value ", v, " is not finite");
+    vp += ' ';
+    detail::append_number(vp, v);
+  }
   const auto fields = out_fields(cloud);
   const std::size_t n = cloud.size();
   std::string head = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
@@ -565,9 +616,8 @@ std::vector<std::uint8_t> encode_pcd(const OrganizedCloud& cloud, PcdEncoding en
   for (const auto& f : fields) head += std::string(" ") + f.type;
   head += "\nCOUNT";
   for (std::size_t k = 0; k < fields.size(); ++k) head += " 1";
-  head += hemline::to_message("\nWIDTH ", cloud.width(), "\nHEIGHT ", cloud.height(),
-                              "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS ", n, "\nDATA ",
-                              to_string(encoding), "\n");
+  head += hemline::to_message("\nWIDTH ", cloud.width(), "\nHEIGHT ", cloud.height(), "\nVIEWPOINT",
+                              vp, "\nPOINTS ", n, "\nDATA ", to_string(encoding), "\n");
   std::vector<std::uint8_t> out(head.begin(), head.end());
   const std::size_t nf = fields.size();
   if (encoding == PcdEncoding::kAscii) {
@@ -625,9 +675,9 @@ std::vector<std::uint8_t> encode_pcd(const OrganizedCloud& cloud, PcdEncoding en
   return out;
 }
 
-void write_pcd(const std::filesystem::path& path, const OrganizedCloud& cloud,
-               PcdEncoding encoding) {
-  detail::write_bytes(path, encode_pcd(cloud, encoding));
+void write_pcd(const std::filesystem::path& path, const OrganizedCloud& cloud, PcdEncoding encoding,
+               const std::array<double, 7>& viewpoint) {
+  detail::write_bytes(path, encode_pcd(cloud, encoding, viewpoint));
 }
 
 }  // namespace hemline::io

@@ -172,6 +172,19 @@ class ValueReader {
       fail(src_, ": line ", line_, ": ", tokens_left_, " extra value(s) after the element");
   }
   std::size_t remaining() const { return d_.size() - pos_; }
+  /// After the last element: nothing but (for ascii) blank space may follow.
+  void check_end() {
+    if (fmt_ != Format::kAscii) {
+      require(pos_ == d_.size(), src_, ": byte offset ", base_ + pos_, ": ", d_.size() - pos_,
+              " bytes past the elements the header declares");
+      return;
+    }
+    for (std::size_t i = pos_; i < d_.size(); ++i) {
+      const char c = static_cast<char>(d_[i]);
+      require(c == ' ' || c == '\t' || c == '\r' || c == '\n', src_, ": after line ", line_,
+              ": data past the elements the header declares");
+    }
+  }
   std::size_t offset() const { return base_ + pos_; }
   Format format() const { return fmt_; }
 
@@ -469,6 +482,9 @@ PlyFile parse_ply(std::span<const std::uint8_t> bytes, const std::string& src) {
       }
     }
   }
+  // Data past the elements the header declares is an error, as in PCD: the header and the data
+  // disagree (an edited count, a concatenation), and nothing is silently ignored.
+  rd.check_end();
   if (org_w >= 0 &&
       static_cast<std::size_t>(org_w) * static_cast<std::size_t>(org_h) == out.cloud.size())
     out.cloud.reshape(org_w, org_h);

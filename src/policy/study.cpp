@@ -14,15 +14,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (const unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 std::string geometry_text(const ToyGeometry& g) {
   return to_message("geometry phi_back=", g.phi_back, ";phi_min=", g.phi_min,
                     ";theta_min=", g.theta_min, ";phi_front=", g.phi_front,

@@ -1,5 +1,6 @@
 #include "hemline/robot/model.hpp"
 
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -12,6 +13,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <pugixml.hpp>
 #include <random>
@@ -19,12 +22,40 @@
 #include <sstream>
 
 #include "hemline/core/error.hpp"
+#include "hemline/io/json.hpp"
 #include "hemline/io/obj.hpp"
 #include "hemline/io/ply.hpp"
 
 namespace hemline::robot {
 
 namespace {
+
+// urdfdom reports through console_bridge (to stderr by default). Its messages are collected per
+// thread for hemline's own error message instead: the CLI's one line on stderr stays one line.
+class CaptureOutput : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level < console_bridge::CONSOLE_BRIDGE_LOG_WARN) return;
+    std::string& b = buffer();
+    if (!b.empty()) b += "; ";
+    b += text;
+  }
+  static std::string& buffer() {
+    thread_local std::string b;
+    return b;
+  }
+};
+
+urdf::ModelInterfaceSharedPtr parse_urdf_quietly(const std::string& xml, std::string& log) {
+  static CaptureOutput handler;
+  static std::once_flag once;
+  std::call_once(once, [] { console_bridge::useOutputHandler(&handler); });
+  CaptureOutput::buffer().clear();
+  urdf::ModelInterfaceSharedPtr m = urdf::parseURDF(xml);
+  log = CaptureOutput::buffer();
+  CaptureOutput::buffer().clear();
+  return m;
+}
 
 struct Collision {
   std::string link, description;
@@ -97,11 +128,8 @@ RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
 RobotModel::~RobotModel() = default;
 
 RobotModel RobotModel::from_urdf_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  require(in.good(), path.string(), ": cannot open for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return from_urdf_string(ss.str(), path.string(), path.parent_path());
+  const std::string text_ = io::strict::read_text_file(path, "URDF");
+  return from_urdf_string(text_, path.string(), path.parent_path());
 }
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::string& src,
@@ -128,11 +156,25 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::strin
       ++k;
     }
   }
+  // What the file declares, to check that urdfdom kept all of it (it drops a collision with a
+  // NaN size and a subtree behind a kinematic loop, saying so only on stderr).
+  std::map<std::string, std::size_t> declared_collisions;
+  std::size_t declared_links = 0, declared_joints = 0;
+  for (auto l : doc.child("robot").children("link")) {
+    ++declared_links;
+    std::size_t n = 0;
+    for (auto c : l.children("collision")) n += c ? 1 : 0;
+    declared_collisions[l.attribute("name").value()] = n;
+  }
+  for (auto j : doc.child("robot").children("joint")) declared_joints += j ? 1 : 0;
   std::ostringstream patched;
   doc.save(patched);
-  // 2. urdfdom.
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(patched.str());
-  require(model != nullptr, src, ": not a valid URDF (urdfdom could not parse it)");
+  // 2. urdfdom (its console output captured, for the error message).
+  const std::string text = patched.str();
+  std::string log;
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf_quietly(text, log);
+  require(model != nullptr, src, ": not a valid URDF (urdfdom: ", log.empty() ? "no reason" : log,
+          ")");
   RobotModel m;
   Impl& I = *m.impl_;
   I.name = model->getName();
@@ -184,15 +226,30 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::strin
     const auto& kj = seg.segment.getJoint();
     if (kj.getType() != KDL::Joint::Fixed) I.kdl_index[kj.getName()] = GetTreeElementQNr(seg);
   }
+  require(I.links.size() == declared_links, src, ": ", declared_links - I.links.size(), " of its ",
+          declared_links, " links are not connected to the root '", I.root,
+          "' (a kinematic loop, a link with two parents, or a second root)",
+          log.empty() ? "" : "; urdfdom: " + log);
+  require(I.links.size() == declared_joints + 1, src, ": ", declared_joints, " joints for ",
+          I.links.size(),
+          " connected links (a tree has one fewer); a joint "
+          "closes a loop or names a missing link",
+          log.empty() ? "" : "; urdfdom: " + log);
   // 4. Collision geometries.
   for (const auto& lname : I.links) {
     const auto l = model->getLink(lname);
+    require(l->collision_array.size() == declared_collisions[lname], src, ": link '", lname,
+            "' declares ", declared_collisions[lname], " collision geometries but ",
+            l->collision_array.size(), " could be read (a value that is not a finite number?)",
+            log.empty() ? "" : "; urdfdom: " + log);
     for (std::size_t k = 0; k < l->collision_array.size(); ++k) {
       const auto& c = l->collision_array[k];
       Collision col;
       col.link = lname;
       col.description = c->name.empty() ? to_message(lname, "_c", k) : c->name;
       col.X_link_geom = to_eigen(c->origin);
+      require(col.X_link_geom.matrix().allFinite(), src, ": link '", lname, "' collision ", k,
+              ": its origin is not finite");
       const auto& g = c->geometry;
       require(g != nullptr, src, ": link '", lname, "' collision ", k, " has no geometry");
       switch (g->type) {
@@ -464,14 +521,8 @@ IkResult RobotModel::solve_ik(const std::string& link, const Eigen::Isometry3d& 
 }
 
 JointState read_joint_positions(const std::filesystem::path& path, const RobotModel& model) {
-  std::ifstream in(path, std::ios::binary);
-  require(in.good(), path.string(), ": cannot open for reading");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    fail(path.string(), ": malformed JSON at byte ", e.byte, ": ", e.what());
-  }
+  const nlohmann::json j = io::strict::parse_json(
+      io::strict::read_text_file(path, "joint positions file"), path.string());
   require(j.is_object(), path.string(), ": expected a JSON object");
   for (const auto& [k, v] : j.items())
     require(k == "joints" || k == "default_position", path.string(), ": unknown key '", k,

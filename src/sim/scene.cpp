@@ -2,7 +2,6 @@
 
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -10,6 +9,7 @@
 #include "hemline/io/json.hpp"
 #include "hemline/io/obj.hpp"
 #include "hemline/io/ply.hpp"
+#include "hemline/robot/pattern.hpp"
 
 namespace hemline::sim {
 namespace {
@@ -209,9 +209,9 @@ void SceneDescription::validate() const {
   require(std::isfinite(finger_span) && finger_span >= 0, source, ": finger_span = ", finger_span,
           " must be >= 0");
   try {
-    (void)std::regex(cloth_contact);
-  } catch (const std::regex_error& e) {
-    fail(source, ": robot.cloth_contact '", cloth_contact, "' is not a valid regex: ", e.what());
+    const robot::DescriptionPattern check(cloth_contact);
+  } catch (const InvalidArgument& e) {
+    fail(source, ": robot.cloth_contact: ", e.what());
   }
   require(candy.count >= 0 && candy.count <= 500 && candy.radius > 0, source,
           ": candy count must be in 0..500 and radius > 0");

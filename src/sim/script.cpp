@@ -167,7 +167,28 @@ RecordSummary record_sequence(Workcell& cell, const Script& script,
                               const std::filesystem::path& dir, const RecordOptions& opt) {
   require(script.fps > 0 && script.fps <= 60, script.source, ": fps must lie in (0, 60]");
   const Camera& camera = cell.kinect().camera();
+  // The settings record: a resume continues only a recording made the same way.
+  json settings = io::strict::parse_json(opt.settings, "record_sequence: settings");
+  require(settings.is_object(), "record_sequence: settings must be a JSON object");
+  settings["seed"] = opt.seed;
+  settings["fps"] = script.fps;
+  settings["scene_source"] = cell.scene().source;
+  settings["script_source"] = script.source;
+  const std::filesystem::path record = dir / "recording.json";
+  if (opt.resume && io::is_sequence_dir(dir)) {
+    require(std::filesystem::exists(record), record.string(),
+            ": missing, so what made this recording is unknown; record again without --resume");
+    const json kept = io::strict::parse_json(io::strict::read_text_file(record, "recording record"),
+                                             record.string());
+    for (const auto& [k, v] : settings.items())
+      require(kept.contains(k) && kept[k] == v, record.string(),
+              ": the recording was made with "
+              "another '",
+              k, "' (", kept.contains(k) ? kept[k].dump() : std::string("none"),
+              ", this run: ", v.dump(), "); give the same scene, script, --seed and --fps");
+  }
   io::SequenceWriter writer(dir, camera, opt.resume);
+  if (!opt.resume || writer.size() == 0) io::write_file_atomic(record, settings.dump(1) + "\n");
   RecordSummary sum;
   sum.resumed = static_cast<int>(writer.size());
   const double frame_dt = 1.0 / script.fps;

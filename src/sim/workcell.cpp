@@ -3,9 +3,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <regex>
 
 #include "hemline/core/error.hpp"
+#include "hemline/robot/pattern.hpp"
 
 namespace hemline::sim {
 namespace {
@@ -125,10 +125,10 @@ void Workcell::reset(std::uint64_t seed) {
   contact_collider0_ = static_cast<int>(colliders_.size());
   std::vector<Shape> contact_shapes;
   if (robot_ && !scene_.cloth_contact.empty()) {
-    const std::regex re(scene_.cloth_contact);
+    const robot::DescriptionPattern re(scene_.cloth_contact);
     const auto prims = robot_->collision_primitives();
     for (std::size_t k = 0; k < prims.size(); ++k) {
-      if (!std::regex_search(prims[k].description, re)) continue;
+      if (!re.search(prims[k].description)) continue;
       const auto shape = primitive_shape(prims[k]);
       if (!shape) continue;
       contact_links_.push_back(k);

@@ -11,6 +11,7 @@
 #include "hemline/core/polyline.hpp"
 #include "hemline/detect/look.hpp"
 #include "hemline/filter/self_filter.hpp"
+#include "hemline/robot/pattern.hpp"
 #include "hemline/sim/cell.hpp"
 #include "hemline/sim/workcell.hpp"
 #include "json_fields.hpp"
@@ -615,6 +616,17 @@ void HeldTrialSettings::validate() const {
           who, ": collapsed openness must lie in [0, 1)");
   require(std::isfinite(edge_on_facing) && edge_on_facing >= 0 && edge_on_facing <= 1, who,
           ": edge-on facing ", edge_on_facing, " must lie in [0, 1]");
+  require(std::isfinite(camera_distance_m) && camera_distance_m > 0, who, ": camera distance ",
+          camera_distance_m, " m must be > 0");
+  require(std::isfinite(camera_elevation_deg) && std::abs(camera_elevation_deg) < 90, who,
+          ": camera elevation ", camera_elevation_deg, " must lie in (-90, 90) degrees");
+  require(std::isfinite(camera_azimuth_deg) && camera_target.allFinite(), who,
+          ": camera azimuth and target must be finite");
+  try {
+    const robot::DescriptionPattern check(cloth_contact);
+  } catch (const InvalidArgument& e) {
+    fail(who, ": cloth_contact: ", e.what());
+  }
   initial.validate(who);
   held.validate(who);
   boundary.validate(who);

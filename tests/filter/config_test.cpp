@@ -1,5 +1,7 @@
 #include "hemline/filter/config.hpp"
 
+#include "hemline/filter/filter.hpp"
+
 #include <gtest/gtest.h>
 
 #include "filter/listings.hpp"
@@ -109,7 +111,7 @@ TEST(FilterConfig, BadConfigurationsNameLineAndColumn) {
       parse_filter_config("<pointcloudfilter><primitivegroup id=\"A\" regex=\"a(\"/><remove><group "
                           "id=\"A\" part=\"inner\"/></remove></pointcloudfilter>",
                           "m"),
-      "regex \"a(\" of group 'A' is invalid");
+      "group 'A': regex \"a(\" is invalid: missing )");
   EXPECT_INVALID(
       parse_filter_config("<pointcloudfilter><primitivegroup id=\"A\" regex=\"a\"/><remove><group "
                           "id=\"A\" part=\"middle\"/></remove></pointcloudfilter>",
@@ -144,6 +146,41 @@ TEST(FilterConfig, BadConfigurationsNameLineAndColumn) {
           "m"),
       "<not> takes exactly one child");
   EXPECT_INVALID(parse_filter_config("<filter/>", "m"), "root element must be <pointcloudfilter>");
+}
+
+TEST(FilterConfig, HostileConfigurationsAreBoundedWork) {
+  // 50 000 nested <not> once overflowed the stack: refused by name at depth 65.
+  std::string deep = "<pointcloudfilter><primitivegroup id=\"A\" regex=\"a\"/><remove>";
+  for (int i = 0; i < 50000; ++i) deep += "<not>";
+  deep += "<group id=\"A\" part=\"inner\"/>";
+  for (int i = 0; i < 50000; ++i) deep += "</not>";
+  deep += "</remove></pointcloudfilter>";
+  EXPECT_INVALID(parse_filter_config(deep, "deep"), "formulas nest deeper than 64 levels");
+  // A wide formula (100 000 children) is parsed in linear time (locations by binary search).
+  std::string wide = "<pointcloudfilter><primitivegroup id=\"A\" regex=\"a\"/><remove>\n";
+  for (int i = 0; i < 100000; ++i) wide += "<group id=\"A\" part=\"inner\"/>\n";
+  wide += "<group id=\"B\" part=\"inner\"/></remove></pointcloudfilter>";
+  EXPECT_INVALID(parse_filter_config(wide, "wide"),
+                 "wide: line 100002, column 1: unknown group id 'B'");
+  // Regexes are matched in linear time: backtracking patterns cannot hang, long texts cannot
+  // overflow the stack.
+  const FilterConfig cfg = parse_filter_config(
+      "<pointcloudfilter><primitivegroup id=\"A\" regex=\"(a|aa)*c\"/>"
+      "<primitivegroup id=\"B\" regex=\".*\"/><remove><group id=\"B\" part=\"inner\"/></remove>"
+      "</pointcloudfilter>",
+      "m");
+  const std::vector<robot::Primitive> prims = {
+      robot::make_sphere(std::string(60, 'a'), {0, 0, 0}, 1),
+      robot::make_sphere(std::string(50000, 'x'), {5, 0, 0}, 1)};
+  const GroupAssignment g = assign_groups(cfg, prims);
+  EXPECT_EQ(g.group_of[0], 1);  // ".*" matches; "(a|aa)*c" does not (no c), quickly
+  EXPECT_EQ(g.group_of[1], 1);
+  EXPECT_INVALID(parse_filter_config("<pointcloudfilter><primitivegroup id=\"A\" regex=\"" +
+                                         std::string(5000, 'a') +
+                                         "\"/><remove><group id=\"A\" "
+                                         "part=\"inner\"/></remove></pointcloudfilter>",
+                                     "m"),
+                 "characters long; at most 4096");
 }
 
 }  // namespace hemline::filter

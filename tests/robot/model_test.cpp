@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <fstream>
 
 #include "test_util.hpp"
@@ -104,6 +106,36 @@ TEST(RobotModel, MeshCollisionsBecomeOrientedBoxesAndBadUrdfsAreErrors) {
   std::ofstream(dir / "k.json") << R"({"positions": {}})";
   EXPECT_INVALID(read_joint_positions(dir / "k.json", bi), "unknown key 'positions'");
   std::filesystem::remove_all(dir);
+}
+
+TEST(RobotModel, NothingOfTheUrdfIsDroppedSilently) {
+  // urdfdom drops a collision geometry it cannot read and, behind a kinematic loop, a whole
+  // subtree — saying so only on stderr. The model refuses such files, naming what is lost.
+  std::ifstream in(std::string(HEMLINE_SOURCE_DIR) + "/data/robot/bimanual.urdf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string urdf = ss.str();
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = urdf;
+    const auto at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return s.replace(at, from.size(), to);
+  };
+  EXPECT_INVALID(
+      RobotModel::from_urdf_string(with("<parent link=\"base\"/><child link=\"la_base\"/>",
+                                        "<parent link=\"la_link5\"/><child link=\"la_base\"/>"),
+                                   "loop.urdf"),
+      "loop.urdf: 26 of its 53 links are not connected to the root 'base'");
+  EXPECT_INVALID(
+      RobotModel::from_urdf_string(
+          with("<box size=\"0.16 0.16 0.03\"/>", "<box size=\"nan 0.16 0.03\"/>"), "nan.urdf"),
+      "link 'la_base' declares 2 collision geometries but 1 could be read");
+  EXPECT_INVALID(
+      RobotModel::from_urdf_string(with("<origin xyz=\"0 0 0.015\" rpy=\"0 0 0\"/><geometry><box",
+                                        "<origin xyz=\"0 0 inf\" rpy=\"0 0 0\"/><geometry><box"),
+                                   "inf.urdf"),
+      "inf.urdf: link 'la_base'");
+  EXPECT_NO_THROW(RobotModel::from_urdf_string(urdf, "bimanual.urdf"));
 }
 
 }  // namespace hemline::robot

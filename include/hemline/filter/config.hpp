@@ -11,12 +11,14 @@
 //     </remove>
 //   </pointcloudfilter>
 //
-// Groups: `regex` (ECMAScript) must match a primitive's *whole* description (std::regex_match,
-// i.e. anchored at both ends: "rh_\w+" matches "rh_palm" but not "xrh_palm"); `padding` (metres,
+// Groups: `regex` (RE2 syntax, robot::DescriptionPattern: linear time, at most 4096 characters)
+// must match a primitive's *whole* description (anchored at both ends: "rh_\w+" matches
+// "rh_palm" but not "xrh_palm"); `padding` (metres,
 // >= 0, default 0) grows every primitive of the group. Groups must be disjoint, their number is
 // unlimited.
 // Formulas: <group id part="inner|outer"/> (inside / outside the group), <intersection>, <union>,
-// <not> (one child), nested arbitrarily; normalised to disjunctive normal form internally.
+// <not> (one child), nested up to 64 levels; normalised to disjunctive normal form internally
+// (at most 4096 clauses).
 // Actions, applied in document order, membership computed once from the input cloud:
 //   <remove>              drop the points (the cloud becomes unorganized; done last)
 //   <invalidate>          set x y z to NaN (the cloud stays organized)

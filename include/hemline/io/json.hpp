@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "hemline/core/error.hpp"
+#include "hemline/io/output.hpp"
 
 namespace hemline::io::strict {
 
@@ -23,6 +24,8 @@ inline json parse_json(std::string_view text, const std::string& source) {
     return json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     fail(source, ": malformed JSON at byte ", e.byte, ": ", e.what());
+  } catch (const json::exception& e) {  // e.g. a number out of range (1e400)
+    fail(source, ": malformed JSON: ", e.what());
   }
 }
 
@@ -57,6 +60,10 @@ inline double get_number(const json& j, const char* key, const std::string& wher
 inline int get_int(const json& j, const char* key, const std::string& where) {
   const json& v = need(j, key, where);
   require(v.is_number_integer(), where, ": '", key, "' must be an integer, got ", v.dump());
+  const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= 2147483647ULL
+                                           : v.get<std::int64_t>() >= -2147483648LL &&
+                                                 v.get<std::int64_t>() <= 2147483647LL;
+  require(fits, where, ": '", key, "' = ", v.dump(), " is out of range");
   return v.get<int>();
 }
 
@@ -87,10 +94,12 @@ inline Eigen::Vector3d get_vec3(const json& j, const char* key, const std::strin
 
 /// The whole text of a JSON (or other text) file; `what` names it in the error.
 inline std::string read_text_file(const std::filesystem::path& path, const char* what) {
+  check_input_file(path);  // a pipe or device would block or never end
   std::ifstream in(path, std::ios::binary);
   require(in.good(), path.string(), ": cannot open the ", what);
   std::stringstream ss;
   ss << in.rdbuf();
+  require(!in.bad(), path.string(), ": read failed");
   return ss.str();
 }
 

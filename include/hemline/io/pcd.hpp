@@ -60,10 +60,15 @@ PcdFile read_pcd_file(const std::filesystem::path& path);
 /// Reads a PCD file's cloud.
 OrganizedCloud read_pcd(const std::filesystem::path& path);
 
-/// Encodes a cloud (its width/height kept) as PCD bytes. @throws InvalidArgument if inconsistent.
-std::vector<std::uint8_t> encode_pcd(const OrganizedCloud& cloud, PcdEncoding encoding);
-/// Writes a PCD file (atomically: a temporary file renamed into place).
+/// The identity VIEWPOINT (tx ty tz qw qx qy qz).
+inline constexpr std::array<double, 7> kIdentityViewpoint{0, 0, 0, 1, 0, 0, 0};
+/// Encodes a cloud (its width/height kept) as PCD bytes with the given VIEWPOINT.
+/// @throws InvalidArgument if inconsistent or a viewpoint value is not finite.
+std::vector<std::uint8_t> encode_pcd(const OrganizedCloud& cloud, PcdEncoding encoding,
+                                     const std::array<double, 7>& viewpoint = kIdentityViewpoint);
+/// Writes a PCD file (atomically: io::write_file_atomic).
 void write_pcd(const std::filesystem::path& path, const OrganizedCloud& cloud,
-               PcdEncoding encoding = PcdEncoding::kBinaryCompressed);
+               PcdEncoding encoding = PcdEncoding::kBinaryCompressed,
+               const std::array<double, 7>& viewpoint = kIdentityViewpoint);
 
 }  // namespace hemline::io

@@ -90,8 +90,9 @@ struct SceneDescription {
   /// The fingers' span (m): a closing hand takes cloth within grasp_reach of the segment from its
   /// tool point (the fingertips) back towards the palm by this much; 0 = the tool point alone
   double finger_span = 0.0;
-  /// ECMAScript regex of the robot's collision primitive names (URDF collision names, e.g.
-  /// "lh_rf_2_c0") that collide with the garments; empty = none (the links pass through cloth)
+  /// Regex (RE2 syntax, robot::DescriptionPattern) of the robot's collision primitive names (URDF
+  /// collision names, e.g. "lh_rf_2_c0") that collide with the garments; empty = none (the links
+  /// pass through cloth)
   std::string cloth_contact;
   std::vector<SceneObject> objects;
   CandySettings candy;

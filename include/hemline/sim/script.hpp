@@ -60,6 +60,10 @@ Script default_pickup_script(const std::string& garment = "cap",
 struct RecordOptions {
   std::uint64_t seed = 0;  ///< noise seed of frame k: splitmix(seed, k)
   bool resume = false;     ///< continue DIR: re-simulate (deterministic), write only new frames
+  /// What made the recording (a JSON object: scene, script, seed, fps, …), kept in
+  /// DIR/recording.json; a resume refuses a recording whose record differs (naming the key) or
+  /// has none. The seed and fps are added to it here.
+  std::string settings = "{}";
   int preview_every = 10;  ///< a preview PNG every n frames (and of the last); 0 = none
   /// Called after every frame: (frames written or skipped, sim time, nominal total time).
   std::function<void(int, double, double)> progress;
