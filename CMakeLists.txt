@@ -27,6 +27,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(liblzf REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(pugixml REQUIRED)
+find_package(PNG REQUIRED)
 
 # Where tests and the demo look for the third-party data (never copied into the project).
 set(HEMLINE_DEFAULT_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")

@@ -11,7 +11,7 @@ packages=(
   clang clang-format libclang-rt-14-dev        # formatting check, libFuzzer + ASan/UBSan
   libeigen3-dev libre2-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
-  nlohmann-json3-dev liblzf-dev libpugixml-dev liburdfdom-dev libconsole-bridge-dev liborocos-kdl-dev
+  nlohmann-json3-dev liblzf-dev libpng-dev libpugixml-dev liburdfdom-dev libconsole-bridge-dev liborocos-kdl-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   doxygen                                      # the API reference (make docs), checked in CI

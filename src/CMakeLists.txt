@@ -6,7 +6,7 @@ hemline_add_module(io
   SOURCES io/pcd.cpp io/ply.cpp io/obj.cpp io/image_io.cpp io/camera_json.cpp io/sequence.cpp
           io/file.cpp io/rgbd.cpp io/output.cpp
   PUBLIC_DEPS hemline::core nlohmann_json::nlohmann_json
-  PRIVATE_DEPS liblzf::liblzf opencv::core opencv::imgcodecs opencv::imgproc)
+  PRIVATE_DEPS liblzf::liblzf PNG::PNG opencv::core opencv::imgcodecs opencv::imgproc)
 
 # urdfdom and orocos-kdl are located directly (their CMake configs are not needed).
 find_path(URDFDOM_INCLUDE_DIR urdf_parser/urdf_parser.h)

@@ -260,16 +260,25 @@ void add_sim(CLI::App& app) {
       "cap", "Pull a knit cap over an ellipsoid head; report the outcome (thesis 6.3)");
   auto cs = std::make_shared<task::CapTaskSettings>();
   auto json_out = std::make_shared<std::string>();
-  cap->add_option("--grip", cs->grip_force, "Max holding force per grasp in N (default 5)");
-  cap->add_option("--friction", cs->friction, "Cap-head friction mu_s (default 0.7)");
-  cap->add_option("--depth", cs->pull_depth, "Rim depth below the crown in m (default 0.085)");
-  cap->add_option("--tilt", cs->tilt, "Firmness-test tilt in rad (default 0.5)");
+  // The defaults shown are CapTaskSettings'.
+  auto shown = [](double v) {
+    std::ostringstream o;
+    o << " (default " << v << ")";
+    return o.str();
+  };
+  cap->add_option("--grip", cs->grip_force,
+                  "Max holding force per grasp in N" + shown(cs->grip_force));
+  cap->add_option("--friction", cs->friction, "Cap-head friction mu_s" + shown(cs->friction));
+  cap->add_option("--depth", cs->pull_depth,
+                  "Rim depth below the crown in m" + shown(cs->pull_depth));
+  cap->add_option("--tilt", cs->tilt, "Firmness-test tilt in rad" + shown(cs->tilt));
   cap->add_option("--json", *json_out, "Write the episode as JSON to this file");
   auto batch = std::make_shared<CapBatchOptions>();
   cap->add_option("--episodes", batch->episodes,
                   "Run N random 7 s episodes in parallel instead (grip, friction, depth drawn "
                   "per episode; resumable)");
-  cap->add_option("--threads", batch->run.threads, "Threads for --episodes (default 2)");
+  cap->add_option("--threads", batch->run.threads,
+                  "Threads for --episodes" + shown(batch->run.threads));
   cap->add_option("--seed", batch->seed, "Seed of the --episodes settings (default 0)");
   cap->add_option(
       "--out", batch->out,

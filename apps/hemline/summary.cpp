@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
 #include "hemline/io/camera_json.hpp"
+#include "hemline/io/image_io.hpp"
 #include "hemline/io/obj.hpp"
 #include "hemline/io/output.hpp"
 #include "hemline/io/pcd.hpp"
@@ -107,27 +108,16 @@ json summarize_path(const fs::path& path) {
     s["faces"] = m.triangles.size();
     s["bounds"] = box_json(m.bounds());
   } else if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
-    const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-    require(!m.empty(), path.string(), ": cannot decode the image");
+    const io::ImageInfo m = io::read_image_info(path);
     s["type"] = "image";
-    s["width"] = m.cols;
-    s["height"] = m.rows;
-    s["channels"] = m.channels();
-    s["bits"] = m.elemSize1() * 8;
-    if (m.type() == CV_16UC1) {
-      std::size_t valid = 0;
-      unsigned lo = 65535, hi = 0;
-      for (int v = 0; v < m.rows; ++v)
-        for (int u = 0; u < m.cols; ++u) {
-          const unsigned d = m.at<std::uint16_t>(v, u);
-          if (d == 0) continue;
-          ++valid;
-          lo = std::min(lo, d);
-          hi = std::max(hi, d);
-        }
+    s["width"] = m.width;
+    s["height"] = m.height;
+    s["channels"] = m.channels;
+    s["bits"] = m.bits;
+    if (m.channels == 1 && m.bits == 16) {
       s["kind"] = "depth (16-bit, 0 = invalid)";
-      s["valid_pixels"] = valid;
-      if (valid) s["value_range"] = {lo, hi};
+      s["valid_pixels"] = m.nonzero;
+      if (m.nonzero) s["value_range"] = {m.min_nonzero, m.max_nonzero};
     } else {
       s["kind"] = "colour";
     }

@@ -36,7 +36,7 @@ TEST(DepthPng, ColourPngIsNotADepthImage) {
   EXPECT_INVALID(read_depth_png(dir / "c.png", kDepthScaleMillimetre), "16-bit single-channel");
   const ColorImage c = read_color_image(dir / "c.png");
   EXPECT_EQ(c(2, 1), (Rgb8{1, 2, 3}));
-  EXPECT_INVALID(read_color_image(dir / "none.png"), "no such file");
+  EXPECT_INVALID(read_color_image(dir / "none.png"), "cannot open (No such file or directory)");
   std::filesystem::remove_all(dir);
 }
 
