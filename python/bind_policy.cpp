@@ -201,7 +201,8 @@ void bind_policy(py::module_& m) {
             d["panel"] = x.panel;
             d["claim"] = x.claim;
             d["measured"] = x.measured;
-            d["holds"] = x.holds;
+            d["verdict"] = to_string(x.verdict);
+            d["holds"] = x.holds();
             f.append(d);
           }
         }

@@ -96,11 +96,17 @@ void add_model(CLI::App& app) {
   auto iterations = std::make_shared<int>(200);
   exp->add_option("--out", *out, "Output directory (default out/model)");
   exp->add_option("--iterations", *iterations, "Constraint projection iterations (default 200)");
-  exp->callback([out, iterations] {
+  auto eo = std::make_shared<model::EntanglementOptions>();
+  exp->add_option("--plan-stiffness-c", eo->c_plan_c,
+                  "Fig. 5.3(c)'s planarity stiffness c_s (default 1, the thesis's reading: stiffer "
+                  "than (d)'s 0.05)");
+  exp->add_option("--k-plan", eo->k_plan, "k_plan of the planarity constraints (default 0.85)");
+  exp->add_option("--coil-points", eo->coil_points, "Points of the coil of Fig. 5.3(a) (default 50)");
+  exp->callback([out, iterations, eo] {
     const fs::path dir = *out;
     fs::create_directories(dir);
     std::vector<model::ExperimentResult> all{model::smoothness_experiment(*iterations)};
-    for (auto& r : model::entanglement_experiments(*iterations)) all.push_back(std::move(r));
+    for (auto& r : model::entanglement_experiments(*iterations, *eo)) all.push_back(std::move(r));
     json j = json::array();
     for (const auto& r : all) {
       draw(r, dir / (r.name + ".svg"), dir / (r.name + ".png"));

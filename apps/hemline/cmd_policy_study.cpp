@@ -3,6 +3,9 @@
 // (resumable), findings.json with the thesis's qualitative findings checked; and
 // hemline policy toy: the toy problem of Figure 6.7 as a picture.
 #include <chrono>
+#include <optional>
+#include <iomanip>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -185,7 +188,10 @@ void draw_toy(const policy::ToyGeometry& g, const fs::path& stem) {
 }
 
 json finding_json(const policy::Finding& f) {
-  return {{"panel", f.panel}, {"claim", f.claim}, {"measured", f.measured}, {"holds", f.holds}};
+  return {{"panel", f.panel},
+          {"claim", f.claim},
+          {"measured", f.measured},
+          {"verdict", policy::to_string(f.verdict)}};
 }
 
 }  // namespace
@@ -205,16 +211,39 @@ void add_policy_study(CLI::App& policy) {
                   "Keep the sessions already in OUT/trials.jsonl (same study; more sessions "
                   "than before run only the new ones)");
   study->add_option("--shard", *shard, "Run only shard K of N of the sessions, e.g. 2/3");
-  study->callback([out, opts, shard] {
+  auto reading = std::make_shared<std::string>("thesis");
+  study->add_option("--reading", *reading,
+                    "thesis (default: a signed delay, no base delay, no step clipping) or hemline "
+                    "(the delay only postpones, a base delay of pi/8, clipped steps)")
+      ->check(CLI::IsMember({"thesis", "hemline"}));
+  // The choices the thesis leaves open, for sensitivity runs (docs/policy.md).
+  auto geometry_in = std::make_shared<policy::ToyGeometry>();
+  auto phi_init = std::make_shared<std::optional<double>>();
+  auto panels = std::make_shared<std::vector<std::string>>();
+  study->add_option("--half-width", geometry_in->half_width,
+                    "The success tube's half width (rad; default 0.2, not given by the thesis)");
+  study->add_option("--phi-init", *phi_init,
+                    "The initial control points (rad; default 1.4, not given by the thesis)");
+  study->add_option("--panels", *panels,
+                    "Only these panels (a-f; the findings then only for all panels)");
+  study->callback([out, opts, shard, reading, geometry_in, phi_init, panels] {
     const fs::path dir = *out;
     fs::create_directories(dir);
-    const policy::ToyGeometry geometry;
-    const auto variants = policy::figure_6_8_variants();
+    const policy::ToyGeometry geometry = *geometry_in;
+    std::vector<policy::StudyVariant> variants;
+    for (auto v : policy::figure_6_8_variants(policy::parse_study_reading(*reading))) {
+      if (!panels->empty() && std::find(panels->begin(), panels->end(), v.panel) == panels->end())
+        continue;
+      if (*phi_init) v.settings.phi_init = **phi_init;
+      variants.push_back(v);
+    }
+    require(!variants.empty(), "--panels: no panel among a-f");
     task::PolicyStudyOptions o = *opts;
     o.run.dir = dir;
     if (!shard->empty()) o.run.shard = task::Shard::parse(*shard);
-    o.run.progress = [](const task::StudyProgress& p) {
-      if (p.done % 50 != 0 && p.done != p.total) return;
+    o.run.progress = [last = -1.0](const task::StudyProgress& p) mutable {
+      if (p.elapsed_s - last < 1.0 && p.done != p.total) return;  // at most once a second
+      last = p.elapsed_s;
       std::cerr << "\rstudy: " << p.done << "/" << p.total << " sessions, "
                 << task::format_duration(p.elapsed_s);
       if (p.eta_s >= 0 && p.done < p.total)
@@ -243,22 +272,30 @@ void add_policy_study(CLI::App& policy) {
       std::vector<policy::VariantResult> rows;
       for (const auto& r : results)
         if (r.variant.panel == p) rows.push_back(r);
-      draw_panel(p, rows, dir / (std::string("figure_6_8_") + p));
+      if (!rows.empty()) draw_panel(p, rows, dir / (std::string("figure_6_8_") + p));
     }
     draw_toy(geometry, dir / "figure_6_7_toy");
-    const auto findings = policy::check_findings(results);
+    std::vector<policy::Finding> findings;
+    if (panels->empty()) findings = policy::check_findings(results);
     json fj = json::array();
     int holding = 0;
     for (const auto& f : findings) {
       fj.push_back(finding_json(f));
-      holding += f.holds;
-      std::cout << "(" << f.panel << ") " << (f.holds ? "holds:   " : "differs: ") << f.claim
-                << "\n      " << f.measured << "\n";
+      holding += f.holds();
+      std::cout << "(" << f.panel << ") " << std::left << std::setw(11)
+                << (std::string(policy::to_string(f.verdict)) + ":") << f.claim << "\n      "
+                << f.measured << "\n";
     }
     io::write_file_atomic(dir / "curves.csv", curves.str());
     io::write_file_atomic(
         dir / "study.json",
-        json{{"sessions", o.sessions}, {"variants", summary}, {"findings", fj}}.dump(2) + "\n");
+        json{{"sessions", o.sessions},
+             {"reading", *reading},
+             {"geometry", policy::to_text(geometry)},
+             {"variants", summary},
+             {"findings", fj}}
+                .dump(2) +
+            "\n");
     std::cout << holding << "/" << findings.size() << " findings of thesis 6.3.2 hold; wrote "
               << "figure_6_8_{a..f}.{svg,png}, figure_6_7_toy.{svg,png}, curves.csv, "
                  "sessions.csv, study.json to "

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "hemline/core/error.hpp"
 #include "hemline/topology/curves.hpp"
 
 namespace hemline::model {
@@ -101,8 +102,19 @@ std::vector<Vec3> coiled_loop(double target, int n) {
   return make(0.5 * (lo + hi));
 }
 
-std::vector<ExperimentResult> entanglement_experiments(int iterations) {
-  const std::vector<Vec3> coil = coiled_loop(0.74, 50);
+void EntanglementOptions::validate() const {
+  require(std::isfinite(c_plan_c) && c_plan_c > 0 && c_plan_c <= 1,
+          "EntanglementOptions: c_plan_c = ", c_plan_c, " must lie in (0, 1]");
+  require(std::isfinite(k_plan) && k_plan >= 0 && k_plan <= 1, "EntanglementOptions: k_plan = ",
+          k_plan, " must lie in [0, 1]");
+  require(coil_points >= 8, "EntanglementOptions: coil_points = ", coil_points,
+          " must be >= 8");
+}
+
+std::vector<ExperimentResult> entanglement_experiments(int iterations,
+                                                       const EntanglementOptions& o) {
+  o.validate();
+  const std::vector<Vec3> coil = coiled_loop(0.74, o.coil_points);
   std::vector<ExperimentResult> out;
   struct Case {
     const char* name;
@@ -110,7 +122,7 @@ std::vector<ExperimentResult> entanglement_experiments(int iterations) {
     double d_writhe, c_writhe, c_plan;
   };
   for (const Case& c : {Case{"fig5.3b_writhe", true, false, 0.5, 1.0, 0.0},
-                        Case{"fig5.3c_planarity", false, true, 0, 0, 0.05},
+                        Case{"fig5.3c_planarity", false, true, 0, 0, o.c_plan_c},
                         Case{"fig5.3d_writhe_planarity", true, true, 0.0, 0.75, 0.05}}) {
     ConstraintSystem s;
     AbcmParams p = only_distance();
@@ -118,7 +130,7 @@ std::vector<ExperimentResult> entanglement_experiments(int iterations) {
     p.d_writhe = c.d_writhe;
     p.c_writhe = c.c_writhe;
     p.planarity = c.planarity;
-    p.k_plan = 0.85;
+    p.k_plan = o.k_plan;
     p.c_planarity = c.c_plan;
     const Abcm a = add_abcm(s, coil, p);
     ExperimentResult r;

@@ -93,6 +93,10 @@ PathScan scan(const ToyGeometry& g, std::span<const double> control) {
 
 }  // namespace
 
+const char* to_string(DelayMode m) {
+  return m == DelayMode::Signed ? "signed" : "postpone";
+}
+
 bool toy_success(const ToyGeometry& g, std::span<const double> control) {
   return scan(g, control).in_tube;
 }
@@ -109,7 +113,10 @@ Episode toy_episode(const ToyProblem& p, std::span<const double> control, std::m
     e.theta_fail = s.theta_fail;
     if (s.early && p.sigma_delay > 0) {
       std::normal_distribution<double> delay(0, p.sigma_delay);
-      e.theta_fail = std::min(kPi, e.theta_fail + std::abs(delay(rng)));
+      const double d = delay(rng);
+      e.theta_fail = p.delay_mode == DelayMode::Signed
+                         ? std::clamp(e.theta_fail + d, 0.0, kPi)
+                         : std::min(kPi, e.theta_fail + std::abs(d));
     }
   }
   e.value = task_objective(e.outcome, e.phi_mean, e.theta_fail, p.c_contact, p.r_success);

@@ -20,6 +20,9 @@ TEST(Abcm, Figure52RectangleBecomesSmooth) {
 TEST(Abcm, Figure53WritheAndPlanarity) {
   const auto coil = coiled_loop(0.74);
   EXPECT_NEAR(topology::writhe(coil), 0.74, 1e-6);
+  EXPECT_NEAR(topology::arc_length(coil), 0.82, 0.01);  // 50 points
+  // The thesis's reading: (c)'s planarity stiffer (c_s = 1) than (d)'s (0.05); 0.74 → 0.98 there.
+  EXPECT_DOUBLE_EQ(EntanglementOptions{}.c_plan_c, 1.0);
   const auto r = entanglement_experiments();
   ASSERT_EQ(r.size(), 3u);
   EXPECT_NEAR(r[0].writhe_after, 0.5, 0.01);         // (b): writhe constraint d = 0.5
@@ -29,6 +32,15 @@ TEST(Abcm, Figure53WritheAndPlanarity) {
   EXPECT_LT(r[2].planarity_rms_after, 0.5 * r[2].planarity_rms_before);
   for (const auto& e : r)
     EXPECT_NEAR(e.length_after, e.length_before, 1e-3 * e.length_before) << e.name;
+  // (c) with (d)'s soft planarity, hemline's earlier choice: the writhe rises far more.
+  EntanglementOptions soft;
+  soft.c_plan_c = 0.05;
+  const auto s = entanglement_experiments(200, soft);
+  EXPECT_GT(s[1].writhe_after, r[1].writhe_after + 0.2);
+  EXPECT_DOUBLE_EQ(s[0].writhe_after, r[0].writhe_after);  // (b) and (d) untouched
+  EXPECT_DOUBLE_EQ(s[2].writhe_after, r[2].writhe_after);
+  soft.c_plan_c = 0;
+  EXPECT_INVALID(entanglement_experiments(200, soft), "c_plan_c = 0");
 }
 
 TEST(Abcm, ResampleAndStretchTolerance) {

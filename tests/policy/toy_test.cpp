@@ -49,20 +49,52 @@ TEST(ToyProblem, TheThreeOutcomesOfFigure67) {
   EXPECT_LT(toy_episode(p, mid, rng).value, rel.value);
 }
 
-TEST(ToyProblem, DelayPostponesFailureButNeverBeyondTheEnd) {
+TEST(ToyProblem, TheDelayIsASignedGaussianClampedToThePath) {
+  // The thesis: "a stochastic delay to θ_fail using Gaussian noise". A path that leaves the tube
+  // downwards half-way fails early at θ₀; the observed θ_fail is θ₀ + ε, ε ~ N(0, σ²), clamped to
+  // [0, π] (DelayMode::Signed) — earlier as often as later.
   ToyProblem p;
-  p.sigma_delay = kPi / 4;
+  const std::vector<double> dip{1.2, 1.2, 0.9, 0.2, 0.2, 0.2};
   std::mt19937_64 rng(9);
+  const Episode exact = toy_episode(p, dip, rng);
+  ASSERT_EQ(exact.outcome, Outcome::EarlyFailure);
+  const double t0 = exact.theta_fail;
+  ASSERT_GT(t0, 0.8);
+  ASSERT_LT(t0, kPi - 0.8);
+  p.sigma_delay = 0.2;
+  double sum = 0, sq = 0;
+  int earlier = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const double d = toy_episode(p, dip, rng).theta_fail - t0;
+    sum += d;
+    sq += d * d;
+    earlier += d < 0;
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.015);               // unbiased (4σ/√n of the mean)
+  EXPECT_NEAR(std::sqrt(sq / n), 0.2, 0.01);      // SD σ
+  EXPECT_NEAR(static_cast<double>(earlier) / n, 0.5, 0.03);
+  // Clamped at the path's start: a failure at θ = 0 is never reported before it.
   const std::vector<double> low(6, 0.3);
-  double sum = 0;
+  p.sigma_delay = kPi / 4;
+  int at_zero = 0;
   for (int i = 0; i < 2000; ++i) {
     const Episode e = toy_episode(p, low, rng);
     EXPECT_GE(e.theta_fail, 0.0);
     EXPECT_LE(e.theta_fail, kPi);
-    sum += e.theta_fail;
+    at_zero += e.theta_fail == 0.0;
   }
-  // E|N(0, σ²)| = σ √(2/π).
-  EXPECT_NEAR(sum / 2000, kPi / 4 * std::sqrt(2 / kPi), 0.03);
+  EXPECT_NEAR(at_zero / 2000.0, 0.5, 0.04);
+  // hemline's earlier reading: the delay only postpones, E|ε| = σ √(2/π).
+  p.delay_mode = DelayMode::Postpone;
+  p.sigma_delay = 0.2;
+  sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double d = toy_episode(p, dip, rng).theta_fail - t0;
+    EXPECT_GE(d, 0.0);
+    sum += d;
+  }
+  EXPECT_NEAR(sum / n, 0.2 * std::sqrt(2 / kPi), 0.01);
 }
 
 TEST(ToyProblem, BadInputIsNamed) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "hemline/policy/cmaes.hpp"
 #include "hemline/policy/surrogate.hpp"
 #include "hemline/policy/toy.hpp"
 
@@ -23,15 +24,36 @@ namespace hemline::policy {
 /// Panel (d) adds hemline's corrected scheme (SurrogateOptions defaults) for comparison.
 SurrogateOptions thesis_surrogate();
 
+/// The defaults are the thesis's reading where its text is explicit (6.3.2): N = 6, c_contact =
+/// 0.1, σ₀ = π/8, the plain k-NN pre-selection told as an i.i.d. sample (no step clipping), a
+/// signed Gaussian delay and no delay but in panel (f) (the thesis names none). φ_init and the
+/// toy geometry are not given by the thesis (docs/policy.md measures how much they matter).
 struct LearnerSettings {
-  int control_points = 6;                     ///< N (= n)
-  double c_contact = 0.1;                     ///< eq. 6.9
-  double sigma0 = std::numbers::pi / 8;       ///< initial step size (rad)
-  double sigma_delay = std::numbers::pi / 8;  ///< Gaussian delay on θ_fail (rad)
+  int control_points = 6;                ///< N (= n)
+  double c_contact = 0.1;                ///< eq. 6.9
+  double sigma0 = std::numbers::pi / 8;  ///< initial step size (rad)
+  double sigma_delay = 0;                ///< Gaussian delay on θ_fail (rad)
+  DelayMode delay_mode = DelayMode::Signed;
   SurrogateOptions surrogate = thesis_surrogate();
+  /// How pre-selected steps are told to CMA-ES: None (the thesis's plain scheme) or
+  /// MahalanobisClip (hemline's corrected scheme, with SurrogateOptions{}).
+  PreselectionCorrection correction = PreselectionCorrection::None;
   double phi_init = 1.4;  ///< initial control points (rad)
   int episode_limit = 300;
 };
+
+/// Which reading of 6.3.2 the Figure 6.8 study follows.
+enum class StudyReading {
+  Thesis,  ///< LearnerSettings{}: signed delay, no base delay, no step clipping
+  /// hemline's earlier choices, kept for comparison: the delay only postpones (|ε|), a base
+  /// σ_delay = π/8 in every panel, the pre-selected steps clipped to Mahalanobis length
+  Hemline,
+};
+/// "thesis", "hemline". parse: @throws InvalidArgument for other names.
+const char* to_string(StudyReading r);
+StudyReading parse_study_reading(const std::string& name);
+/// The base settings of a reading.
+LearnerSettings learner_settings(StudyReading reading);
 
 /// @throws InvalidArgument for N < 4, σ₀ ≤ 0, φ_init outside [0, π/2], episode_limit < 1, and the
 ///   checks of ToyProblem (the surrogate options are checked when a session starts).
@@ -57,10 +79,10 @@ struct StudyVariant {
 };
 
 /// The six panels: (a) N, (b) c_contact, (c) σ₀, (d) surrogate use ("no surrogate", "pre-select
-/// 20", "pre-select 60", "pre 60, corrected" = hemline's default scheme of SurrogateOptions, "pre
-/// 60 + 1/3 repl.", "1/3 replaced"), (e) k, (f) σ_delay; every other parameter at the base setting
-/// (LearnerSettings defaults).
-std::vector<StudyVariant> figure_6_8_variants();
+/// 20", "pre-select 60", "pre 60, corrected" = hemline's default scheme of SurrogateOptions with
+/// step clipping, "pre 60 + 1/3 repl.", "1/3 replaced"), (e) k, (f) σ_delay; every other parameter
+/// at the reading's base setting.
+std::vector<StudyVariant> figure_6_8_variants(StudyReading reading = StudyReading::Thesis);
 
 struct VariantResult {
   StudyVariant variant;
@@ -80,10 +102,31 @@ VariantResult summarize_variant(const StudyVariant& v, std::vector<SessionResult
 /// The toy geometry as stable text (a study's settings record holds it).
 std::string to_text(const ToyGeometry& g);
 
-/// A qualitative finding of the thesis (6.3.2), checked on study results.
+/// A 95 % interval.
+struct Interval {
+  double lo = 0, hi = 0;
+};
+/// Wilson's score interval of a proportion `k` of `n` (z = 1.96). @throws for n < 1.
+Interval wilson_interval(int k, int n);
+/// The normal-approximation interval of the difference of two proportions p_b − p_a.
+Interval share_difference(double p_a, int n_a, double p_b, int n_b);
+/// A percentile bootstrap interval (2000 resamples, seeded) of the median of `values`; of the
+/// difference median(b) − median(a) when `a` is given. NaN bounds for empty samples.
+Interval median_interval(const std::vector<int>& values, std::uint64_t seed);
+Interval median_difference(const std::vector<int>& a, const std::vector<int>& b,
+                           std::uint64_t seed);
+
+/// A qualitative finding of the thesis (6.3.2), judged on study results by 95 % intervals: it
+/// holds when the interval of the claimed effect lies on the claimed side (for "little
+/// influence" claims: every difference within ±5 points), differs when the interval excludes the
+/// claim (the effect below 2 points, or reversed; a difference beyond ±5 points), and is
+/// undecided otherwise — never judged on point estimates alone.
+enum class Verdict { Holds, Differs, Undecided };
+const char* to_string(Verdict v);
 struct Finding {
   std::string panel, claim, measured;
-  bool holds = false;
+  Verdict verdict = Verdict::Undecided;
+  bool holds() const { return verdict == Verdict::Holds; }
 };
 /// Checks the seven findings on the results of figure_6_8_variants().
 /// @throws InvalidArgument if a variant the findings need is missing.

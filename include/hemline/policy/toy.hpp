@@ -12,9 +12,10 @@
 //   early failure φ < φ_c(θ) − half_width − gap at some θ (red, directly below the tube when
 //                 gap = 0): the cap slipped out; θ_fail = the first such sampled θ;
 //   otherwise     failure at release, θ_fail = π.
-// The path is sampled at `samples` evenly spaced θ (both poles included). Delayed feedback: the
-// observed θ_fail is min(π, θ_fail + |ε|), ε ~ N(0, σ_delay²) (delays only postpone; failure is
-// never reported after the end of the path).
+// The path is sampled at `samples` evenly spaced θ (both poles included). Delayed feedback (the
+// thesis: "a stochastic delay to θ_fail using Gaussian noise"), on early failures: the observed
+// θ_fail is θ_fail + ε clamped to [0, π], ε ~ N(0, σ_delay²) (DelayMode::Signed, the thesis's
+// reading); DelayMode::Postpone, hemline's earlier reading, adds |ε| (a delay only postpones).
 #pragma once
 
 #include <cstdint>
@@ -57,11 +58,17 @@ struct Episode {
   double value = 0;       ///< eq. 6.8
 };
 
+/// How the Gaussian delay changes an early failure's θ_fail (see above).
+enum class DelayMode { Signed, Postpone };
+/// "signed", "postpone".
+const char* to_string(DelayMode m);
+
 struct ToyProblem {
   ToyGeometry geometry;
   double c_contact = 0.1;
   double r_success = 10;
   double sigma_delay = 0;  ///< rad
+  DelayMode delay_mode = DelayMode::Signed;
 };
 
 /// @throws InvalidArgument on invalid geometry, c_contact outside [0, 1], σ_delay < 0.
