@@ -101,7 +101,8 @@ void add_model(CLI::App& app) {
                   "Fig. 5.3(c)'s planarity stiffness c_s (default 1, the thesis's reading: stiffer "
                   "than (d)'s 0.05)");
   exp->add_option("--k-plan", eo->k_plan, "k_plan of the planarity constraints (default 0.85)");
-  exp->add_option("--coil-points", eo->coil_points, "Points of the coil of Fig. 5.3(a) (default 50)");
+  exp->add_option("--coil-points", eo->coil_points,
+                  "Points of the coil of Fig. 5.3(a) (default 50)");
   exp->callback([out, iterations, eo] {
     const fs::path dir = *out;
     fs::create_directories(dir);

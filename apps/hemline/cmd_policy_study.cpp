@@ -2,17 +2,17 @@
 // "share of learning sessions solved after e episodes" (SVG + PNG each), curves.csv, sessions.csv
 // (resumable), findings.json with the thesis's qualitative findings checked; and
 // hemline policy toy: the toy problem of Figure 6.7 as a picture.
-#include <chrono>
-#include <optional>
-#include <iomanip>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
@@ -212,9 +212,10 @@ void add_policy_study(CLI::App& policy) {
                   "than before run only the new ones)");
   study->add_option("--shard", *shard, "Run only shard K of N of the sessions, e.g. 2/3");
   auto reading = std::make_shared<std::string>("thesis");
-  study->add_option("--reading", *reading,
-                    "thesis (default: a signed delay, no base delay, no step clipping) or hemline "
-                    "(the delay only postpones, a base delay of pi/8, clipped steps)")
+  study
+      ->add_option("--reading", *reading,
+                   "thesis (default: a signed delay, no base delay, no step clipping) or hemline "
+                   "(the delay only postpones, a base delay of pi/8, clipped steps)")
       ->check(CLI::IsMember({"thesis", "hemline"}));
   // The choices the thesis leaves open, for sensitivity runs (docs/policy.md).
   auto geometry_in = std::make_shared<policy::ToyGeometry>();
@@ -287,15 +288,13 @@ void add_policy_study(CLI::App& policy) {
                 << f.measured << "\n";
     }
     io::write_file_atomic(dir / "curves.csv", curves.str());
-    io::write_file_atomic(
-        dir / "study.json",
-        json{{"sessions", o.sessions},
-             {"reading", *reading},
-             {"geometry", policy::to_text(geometry)},
-             {"variants", summary},
-             {"findings", fj}}
-                .dump(2) +
-            "\n");
+    io::write_file_atomic(dir / "study.json", json{{"sessions", o.sessions},
+                                                   {"reading", *reading},
+                                                   {"geometry", policy::to_text(geometry)},
+                                                   {"variants", summary},
+                                                   {"findings", fj}}
+                                                      .dump(2) +
+                                                  "\n");
     std::cout << holding << "/" << findings.size() << " findings of thesis 6.3.2 hold; wrote "
               << "figure_6_8_{a..f}.{svg,png}, figure_6_7_toy.{svg,png}, curves.csv, "
                  "sessions.csv, study.json to "

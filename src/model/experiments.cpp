@@ -105,10 +105,9 @@ std::vector<Vec3> coiled_loop(double target, int n) {
 void EntanglementOptions::validate() const {
   require(std::isfinite(c_plan_c) && c_plan_c > 0 && c_plan_c <= 1,
           "EntanglementOptions: c_plan_c = ", c_plan_c, " must lie in (0, 1]");
-  require(std::isfinite(k_plan) && k_plan >= 0 && k_plan <= 1, "EntanglementOptions: k_plan = ",
-          k_plan, " must lie in [0, 1]");
-  require(coil_points >= 8, "EntanglementOptions: coil_points = ", coil_points,
-          " must be >= 8");
+  require(std::isfinite(k_plan) && k_plan >= 0 && k_plan <= 1,
+          "EntanglementOptions: k_plan = ", k_plan, " must lie in [0, 1]");
+  require(coil_points >= 8, "EntanglementOptions: coil_points = ", coil_points, " must be >= 8");
 }
 
 std::vector<ExperimentResult> entanglement_experiments(int iterations,

@@ -338,10 +338,10 @@ std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {
     const Interval faster = median_difference(solved_eps(n4), solved_eps(n10), 2);  // m10 − m4
     const Interval premature = diff(n4, n6);                                        // p6 − p4
     f.push_back({"a", "N trades speed for premature convergence (low N: faster, fewer solved)",
-                 to_message("median episodes N=4/10: ", med(n4), " / ", med(n10),
-                            " (difference [", std::lround(faster.lo), ", ",
-                            std::lround(faster.hi), "]); solved N=4/6: ", share(n4), " / ",
-                            share(n6), " (N=6 − N=4: ", points(premature), ")"),
+                 to_message("median episodes N=4/10: ", med(n4), " / ", med(n10), " (difference [",
+                            std::lround(faster.lo), ", ", std::lround(faster.hi),
+                            "]); solved N=4/6: ", share(n4), " / ", share(n6),
+                            " (N=6 − N=4: ", points(premature), ")"),
                  both(better(faster, 2.0), better(premature, 0.02))});
   }
   {
@@ -367,8 +367,9 @@ std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {
   {
     const Interval gain = median_difference(solved_eps(pre60), solved_eps(none), 3);  // none − pre
     const Interval solved = diff(none, pre60);  // p_pre − p_none
-    const Verdict speed = gain.lo > 0 ? Verdict::Holds : gain.hi < 2 ? Verdict::Differs
-                                                                     : Verdict::Undecided;
+    const Verdict speed = gain.lo > 0   ? Verdict::Holds
+                          : gain.hi < 2 ? Verdict::Differs
+                                        : Verdict::Undecided;
     const Verdict not_worse = solved.lo > -0.02   ? Verdict::Holds
                               : solved.hi < -0.02 ? Verdict::Differs
                                                   : Verdict::Undecided;
@@ -378,16 +379,18 @@ std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {
                             std::lround(gain.hi), "]); solved ", share(none), " vs ", share(pre60)),
                  both(speed, not_worse)});
   }
-  f.push_back({"d", "replacing evaluations raises premature convergence (against pure pre-selection)",
+  f.push_back({"d",
+               "replacing evaluations raises premature convergence (against pure pre-selection)",
                to_message("solved: pre-selection 60 ", share(pre60), ", 1/3 replaced ", share(repl),
                           " (pre − replaced: ", points(diff(repl, pre60)), ")"),
                better(diff(repl, pre60), 0.02)});
   {
     const auto &k2 = get("e", "k = 2"), &k10 = get("e", "k = 10");
     const Interval speed = median_difference(solved_eps(k2), solved_eps(k10), 4);  // m10 − m2
-    const Interval solved = diff(k10, k2);                                          // p2 − p10
-    const Verdict faster = speed.lo > 0 ? Verdict::Holds : speed.hi < 0 ? Verdict::Differs
-                                                                        : Verdict::Undecided;
+    const Interval solved = diff(k10, k2);                                         // p2 − p10
+    const Verdict faster = speed.lo > 0   ? Verdict::Holds
+                           : speed.hi < 0 ? Verdict::Differs
+                                          : Verdict::Undecided;
     const Verdict not_worse = solved.lo > -0.02   ? Verdict::Holds
                               : solved.hi < -0.02 ? Verdict::Differs
                                                   : Verdict::Undecided;
@@ -400,8 +403,8 @@ std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {
   {
     std::string m;
     std::vector<const VariantResult*> rs;
-    for (const char* d : {"sigma_delay = 0", "sigma_delay = pi/16", "sigma_delay = pi/8",
-                          "sigma_delay = pi/4"})
+    for (const char* d :
+         {"sigma_delay = 0", "sigma_delay = pi/16", "sigma_delay = pi/8", "sigma_delay = pi/4"})
       rs.push_back(&get("f", d));
     const Verdict v = alike(rs, 0.05, m);
     f.push_back({"f", "robust to sigma_delay <= pi/4", m + "every difference within 5 points?", v});

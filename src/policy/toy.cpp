@@ -114,9 +114,8 @@ Episode toy_episode(const ToyProblem& p, std::span<const double> control, std::m
     if (s.early && p.sigma_delay > 0) {
       std::normal_distribution<double> delay(0, p.sigma_delay);
       const double d = delay(rng);
-      e.theta_fail = p.delay_mode == DelayMode::Signed
-                         ? std::clamp(e.theta_fail + d, 0.0, kPi)
-                         : std::min(kPi, e.theta_fail + std::abs(d));
+      e.theta_fail = p.delay_mode == DelayMode::Signed ? std::clamp(e.theta_fail + d, 0.0, kPi)
+                                                       : std::min(kPi, e.theta_fail + std::abs(d));
     }
   }
   e.value = task_objective(e.outcome, e.phi_mean, e.theta_fail, p.c_contact, p.r_success);

@@ -71,8 +71,8 @@ TEST(ToyProblem, TheDelayIsASignedGaussianClampedToThePath) {
     sq += d * d;
     earlier += d < 0;
   }
-  EXPECT_NEAR(sum / n, 0.0, 0.015);               // unbiased (4σ/√n of the mean)
-  EXPECT_NEAR(std::sqrt(sq / n), 0.2, 0.01);      // SD σ
+  EXPECT_NEAR(sum / n, 0.0, 0.015);           // unbiased (4σ/√n of the mean)
+  EXPECT_NEAR(std::sqrt(sq / n), 0.2, 0.01);  // SD σ
   EXPECT_NEAR(static_cast<double>(earlier) / n, 0.5, 0.03);
   // Clamped at the path's start: a failure at θ = 0 is never reported before it.
   const std::vector<double> low(6, 0.3);
