@@ -262,9 +262,9 @@ void add_sim(CLI::App& app) {
   auto json_out = std::make_shared<std::string>();
   // The defaults shown are CapTaskSettings'.
   auto shown = [](double v) {
-    std::ostringstream o;
-    o << " (default " << v << ")";
-    return o.str();
+    std::ostringstream text;
+    text << " (default " << v << ")";
+    return text.str();
   };
   cap->add_option("--grip", cs->grip_force,
                   "Max holding force per grasp in N" + shown(cs->grip_force));
