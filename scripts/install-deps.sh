@@ -13,7 +13,7 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   nlohmann-json3-dev liblzf-dev libpng-dev libpugixml-dev liburdfdom-dev libconsole-bridge-dev liborocos-kdl-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  python3-dev pybind11-dev python3-numpy python3-pytest
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-distributed
   doxygen                                      # the API reference (make docs), checked in CI
   valgrind                                     # the Python views' lifetime tests
 )

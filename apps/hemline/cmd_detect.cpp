@@ -419,19 +419,22 @@ void add_detect(CLI::App& app) {
         std::cout << "\n" << std::flush;
       };
       const task::StudyRun run = task::run_spread_study(so);
-      const task::SpreadSummary summary = task::summarize_spread(run);
-      const std::string md = task::to_markdown(summary);
-      io::write_file_atomic(dir / "results.json", task::to_json(summary, run));
-      io::write_file_atomic(dir / "table.md", md);
-      std::cout << "\n"
-                << md << "\nwrote " << (dir / "results.json").string() << ", "
-                << (dir / "table.md").string() << "\n";
-      require(summary.errors == 0, summary.errors,
-              " scenes failed with an error (see ERROR above "
-              "and ",
+      const int errors = report_spread(dir, run);
+      require(errors == 0, errors, " scenes failed with an error (see ERROR above and ",
               (dir / "trials.jsonl").string(), ")");
     });
   }
+}
+
+int report_spread(const fs::path& dir, const task::StudyRun& run) {
+  const task::SpreadSummary summary = task::summarize_spread(run);
+  const std::string md = task::to_markdown(summary);
+  io::write_file_atomic(dir / "results.json", task::to_json(summary, run));
+  io::write_file_atomic(dir / "table.md", md);
+  std::cout << "\n"
+            << md << "\nwrote " << (dir / "results.json").string() << ", "
+            << (dir / "table.md").string() << "\n";
+  return summary.errors;
 }
 
 }  // namespace hemline::cli

@@ -194,6 +194,78 @@ json finding_json(const policy::Finding& f) {
           {"verdict", policy::to_string(f.verdict)}};
 }
 
+/// The study's variants from its inputs (the CLI's --reading, --panels, --phi-init).
+std::vector<policy::StudyVariant> study_variants(const json& in) {
+  const auto panels = in.at("panels").get<std::vector<std::string>>();
+  std::vector<policy::StudyVariant> variants;
+  for (auto v : policy::figure_6_8_variants(
+           policy::parse_study_reading(in.at("reading").get<std::string>()))) {
+    if (!panels.empty() && std::find(panels.begin(), panels.end(), v.panel) == panels.end())
+      continue;
+    if (!in.at("phi_init").is_null()) v.settings.phi_init = in.at("phi_init").get<double>();
+    variants.push_back(v);
+  }
+  require(!variants.empty(), "--panels: no panel among a-f");
+  return variants;
+}
+
+policy::ToyGeometry study_geometry(const json& in) {
+  policy::ToyGeometry g;
+  g.half_width = in.at("half_width").get<double>();
+  return g;
+}
+
+/// Figures, curves.csv, sessions.csv, study.json of the results; the findings printed.
+void write_policy_outputs(const fs::path& dir, const json& inputs, int sessions,
+                          const std::vector<policy::VariantResult>& results) {
+  const policy::ToyGeometry geometry = study_geometry(inputs);
+  io::write_file_atomic(dir / "sessions.csv", task::sessions_csv(results));
+  std::ostringstream curves;
+  curves << "panel,label,episodes,solved_share\n";
+  json summary = json::array();
+  for (const auto& r : results) {
+    for (std::size_t e = 0; e < r.solved_after.size(); ++e)
+      curves << r.variant.panel << ",\"" << r.variant.label << "\"," << e << ","
+             << r.solved_after[e] << "\n";
+    summary.push_back({{"panel", r.variant.panel},
+                       {"label", r.variant.label},
+                       {"key", r.variant.key()},
+                       {"solved_share", r.solved_share},
+                       {"median_episodes",
+                        std::isnan(r.median_episodes) ? json(nullptr) : json(r.median_episodes)}});
+  }
+  for (const char* p : {"a", "b", "c", "d", "e", "f"}) {
+    std::vector<policy::VariantResult> rows;
+    for (const auto& r : results)
+      if (r.variant.panel == p) rows.push_back(r);
+    if (!rows.empty()) draw_panel(p, rows, dir / (std::string("figure_6_8_") + p));
+  }
+  draw_toy(geometry, dir / "figure_6_7_toy");
+  std::vector<policy::Finding> findings;
+  if (inputs.at("panels").empty()) findings = policy::check_findings(results);
+  json fj = json::array();
+  int holding = 0;
+  for (const auto& f : findings) {
+    fj.push_back(finding_json(f));
+    holding += f.holds();
+    std::cout << "(" << f.panel << ") " << std::left << std::setw(11)
+              << (std::string(policy::to_string(f.verdict)) + ":") << f.claim << "\n      "
+              << f.measured << "\n";
+  }
+  io::write_file_atomic(dir / "curves.csv", curves.str());
+  io::write_file_atomic(dir / "study.json", json{{"sessions", sessions},
+                                                 {"reading", inputs.at("reading")},
+                                                 {"geometry", policy::to_text(geometry)},
+                                                 {"variants", summary},
+                                                 {"findings", fj}}
+                                                    .dump(2) +
+                                                "\n");
+  std::cout << holding << "/" << findings.size() << " findings of thesis 6.3.2 hold; wrote "
+            << "figure_6_8_{a..f}.{svg,png}, figure_6_7_toy.{svg,png}, curves.csv, "
+               "sessions.csv, study.json to "
+            << dir.string() << "\n";
+}
+
 }  // namespace
 
 void add_policy_study(CLI::App& policy) {
@@ -230,16 +302,13 @@ void add_policy_study(CLI::App& policy) {
   study->callback([out, opts, shard, reading, geometry_in, phi_init, panels] {
     const fs::path dir = *out;
     fs::create_directories(dir);
-    const policy::ToyGeometry geometry = *geometry_in;
-    std::vector<policy::StudyVariant> variants;
-    for (auto v : policy::figure_6_8_variants(policy::parse_study_reading(*reading))) {
-      if (!panels->empty() && std::find(panels->begin(), panels->end(), v.panel) == panels->end())
-        continue;
-      if (*phi_init) v.settings.phi_init = **phi_init;
-      variants.push_back(v);
-    }
-    require(!variants.empty(), "--panels: no panel among a-f");
+    const json inputs = {{"reading", *reading},
+                         {"panels", *panels},
+                         {"phi_init", *phi_init ? json(**phi_init) : json(nullptr)},
+                         {"half_width", geometry_in->half_width}};
+    const std::vector<policy::StudyVariant> variants = study_variants(inputs);
     task::PolicyStudyOptions o = *opts;
+    o.report = inputs.dump();
     o.run.dir = dir;
     if (!shard->empty()) o.run.shard = task::Shard::parse(*shard);
     o.run.progress = [last = -1.0](const task::StudyProgress& p) mutable {
@@ -251,55 +320,28 @@ void add_policy_study(CLI::App& policy) {
         std::cerr << ", ~" << task::format_duration(p.eta_s) << " left   ";
       std::cerr << std::flush;
     };
-    const auto results = task::run_policy_study(variants, geometry, o);
+    const auto results = task::run_policy_study(variants, study_geometry(inputs), o);
     std::cerr << "\n";
-    io::write_file_atomic(dir / "sessions.csv", task::sessions_csv(results));
-    std::ostringstream curves;
-    curves << "panel,label,episodes,solved_share\n";
-    json summary = json::array();
-    for (const auto& r : results) {
-      for (std::size_t e = 0; e < r.solved_after.size(); ++e)
-        curves << r.variant.panel << ",\"" << r.variant.label << "\"," << e << ","
-               << r.solved_after[e] << "\n";
-      summary.push_back(
-          {{"panel", r.variant.panel},
-           {"label", r.variant.label},
-           {"key", r.variant.key()},
-           {"solved_share", r.solved_share},
-           {"median_episodes",
-            std::isnan(r.median_episodes) ? json(nullptr) : json(r.median_episodes)}});
+    if (o.run.shard.count > 1) {
+      // A shard holds some sessions of each variant: the curves are the merged study's.
+      std::cout << "shard " << *shard << ": " << results.size() << " variants' sessions in "
+                << (dir / "trials.jsonl").string()
+                << "; hemline merge the shards for the figures and findings\n";
+      return;
     }
-    for (const char* p : {"a", "b", "c", "d", "e", "f"}) {
-      std::vector<policy::VariantResult> rows;
-      for (const auto& r : results)
-        if (r.variant.panel == p) rows.push_back(r);
-      if (!rows.empty()) draw_panel(p, rows, dir / (std::string("figure_6_8_") + p));
-    }
-    draw_toy(geometry, dir / "figure_6_7_toy");
-    std::vector<policy::Finding> findings;
-    if (panels->empty()) findings = policy::check_findings(results);
-    json fj = json::array();
-    int holding = 0;
-    for (const auto& f : findings) {
-      fj.push_back(finding_json(f));
-      holding += f.holds();
-      std::cout << "(" << f.panel << ") " << std::left << std::setw(11)
-                << (std::string(policy::to_string(f.verdict)) + ":") << f.claim << "\n      "
-                << f.measured << "\n";
-    }
-    io::write_file_atomic(dir / "curves.csv", curves.str());
-    io::write_file_atomic(dir / "study.json", json{{"sessions", o.sessions},
-                                                   {"reading", *reading},
-                                                   {"geometry", policy::to_text(geometry)},
-                                                   {"variants", summary},
-                                                   {"findings", fj}}
-                                                      .dump(2) +
-                                                  "\n");
-    std::cout << holding << "/" << findings.size() << " findings of thesis 6.3.2 hold; wrote "
-              << "figure_6_8_{a..f}.{svg,png}, figure_6_7_toy.{svg,png}, curves.csv, "
-                 "sessions.csv, study.json to "
-              << dir.string() << "\n";
+    write_policy_outputs(dir, inputs, o.sessions, results);
   });
+}
+
+void report_policy(const fs::path& dir, const task::StudyRecord& record,
+                   const task::StudyRun& run) {
+  require(!record.report.empty(), dir.string(),
+          ": the policy study's record has no 'report' (its inputs); run the study again");
+  const json inputs = json::parse(record.report);
+  const auto results = task::policy_results(study_variants(inputs), run);
+  const int sessions =
+      results.front().sessions.empty() ? 0 : static_cast<int>(results.front().sessions.size());
+  write_policy_outputs(dir, inputs, sessions, results);
 }
 
 }  // namespace hemline::cli

@@ -182,21 +182,14 @@ void run_cap_batch(const CapBatchOptions& o) {
   const task::StudyRun run = task::run_cap_study(o.seed, o.episodes, so);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cerr << "\n";
-  const task::CapSummary c = task::summarize_cap(run);
-  io::write_file_atomic(dir / "episodes.csv", task::cap_episodes_csv(o.seed, run));
   int kept = 0;
   for (const auto& t : run.trials) kept += t.kept;
-  const json j = {{"episodes", o.episodes},
-                  {"run_now", static_cast<int>(run.trials.size()) - kept},
-                  {"errors", c.errors},
-                  {"wall_s", wall},
-                  {"simulated_s_per_episode", 7.0},
-                  {"outcomes", c.outcomes},
-                  {"csv", (dir / "episodes.csv").string()}};
-  io::write_file_atomic(dir / "summary.json", j.dump(1) + "\n");
+  json j = json::parse(report_cap(dir, o.seed, o.episodes, run));
+  j["run_now"] = static_cast<int>(run.trials.size()) - kept;
+  j["wall_s"] = wall;
   std::cout << j.dump() << "\n";
-  require(c.errors == 0, c.errors, " episodes failed with an error (see ",
-          (dir / "trials.jsonl").string(), ")");
+  require(j["errors"].get<int>() == 0, j["errors"].get<int>(),
+          " episodes failed with an error (see ", (dir / "trials.jsonl").string(), ")");
 }
 
 void run_record(const RecordCliOptions& o) {
@@ -312,6 +305,19 @@ void add_sim(CLI::App& app) {
   rec->add_flag("--resume", ro->resume,
                 "Continue an interrupted recording (re-simulates, writes the missing frames)");
   rec->callback([ro] { run_record(*ro); });
+}
+
+std::string report_cap(const fs::path& dir, std::uint64_t seed, int episodes,
+                       const task::StudyRun& run) {
+  const task::CapSummary c = task::summarize_cap(run);
+  io::write_file_atomic(dir / "episodes.csv", task::cap_episodes_csv(seed, run));
+  const json j = {{"episodes", episodes},
+                  {"errors", c.errors},
+                  {"simulated_s_per_episode", 7.0},
+                  {"outcomes", c.outcomes},
+                  {"csv", "episodes.csv"}};
+  io::write_file_atomic(dir / "summary.json", j.dump(1) + "\n");
+  return j.dump();
 }
 
 }  // namespace hemline::cli

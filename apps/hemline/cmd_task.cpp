@@ -25,6 +25,24 @@ std::string shown(const T& v) {
 
 }  // namespace
 
+task::HeldSummary report_held_garment(const std::string& gname, const task::StudyRun& run) {
+  const task::HeldSummary s = task::summarize_held(gname, run);
+  std::cout << gname << ": initial " << task::share_text(s.initial_ok, s.trials - s.errors)
+            << ", detection " << task::share_text(s.detection_ok, s.detection_attempted)
+            << ", boundary " << task::share_text(s.boundary_ok, s.boundary_attempted)
+            << ", overall " << task::share_text(s.overall, s.trials - s.errors)
+            << (s.errors ? ", " + std::to_string(s.errors) + " trials failed with an error" : "")
+            << "\n";
+  return s;
+}
+
+void report_held(const fs::path& out, const std::vector<task::HeldSummary>& summaries) {
+  const std::string md = task::to_markdown(summaries);
+  io::write_file_atomic(out / "results.json", task::to_json(summaries));
+  io::write_file_atomic(out / "table.md", md);
+  std::cout << md << "wrote " << out.string() << "/{results.json,table.md,<garment>/}\n";
+}
+
 void add_task(CLI::App& app) {
   auto* task = app.add_subcommand("task", "Whole tasks in the simulated workcell");
   task->require_subcommand(1);
@@ -192,24 +210,14 @@ void add_task(CLI::App& app) {
         std::cerr << "hemline: " << (so.run.dir / "trials.jsonl").string()
                   << ": cut off a torn last line (" << run.repaired_bytes
                   << " bytes) and ran that trial again\n";
-      const task::HeldSummary s = task::summarize_held(gname, run);
+      const task::HeldSummary s = report_held_garment(gname, run);
       errors += s.errors;
       for (const std::string& w : run.warnings)
         std::cerr << "hemline: " << gname << " " << w << "\n";
       warnings += static_cast<int>(run.warnings.size());
-      std::cout << gname << ": initial " << task::share_text(s.initial_ok, s.trials - s.errors)
-                << ", detection " << task::share_text(s.detection_ok, s.detection_attempted)
-                << ", boundary " << task::share_text(s.boundary_ok, s.boundary_attempted)
-                << ", overall " << task::share_text(s.overall, s.trials - s.errors)
-                << (s.errors ? ", " + std::to_string(s.errors) + " trials failed with an error"
-                             : "")
-                << "\n";
       summaries.push_back(s);
     }
-    const std::string md = task::to_markdown(summaries);
-    io::write_file_atomic(fs::path(o->out) / "results.json", task::to_json(summaries));
-    io::write_file_atomic(fs::path(o->out) / "table.md", md);
-    std::cout << md << "wrote " << o->out << "/{results.json,table.md,<garment>/}\n";
+    report_held(o->out, summaries);
     require(errors == 0, errors, " trials failed with an error (see ERROR above and ", o->out,
             "/<garment>/trials.jsonl); the summaries leave them out");
     require(warnings == 0, warnings,

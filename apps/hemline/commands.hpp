@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "hemline/detect/held.hpp"
+#include "hemline/task/held_study.hpp"
+#include "hemline/task/runner.hpp"
 
 namespace hemline::cli {
 
@@ -23,6 +25,25 @@ void add_sim(CLI::App& app);
 void add_detect(CLI::App& app);
 void add_task(CLI::App& app);
 void add_policy_study(CLI::App& policy);
+void add_merge(CLI::App& app);
+
+// What each study verb writes and prints from its trials once they have run; the verb and
+// `hemline merge` (its shards joined) both call it, so that a merged study's files are those of
+// one run. Each returns the number of trials that failed with an error, or its summary.
+
+/// `task held`, one garment: prints its summary line.
+task::HeldSummary report_held_garment(const std::string& garment, const task::StudyRun& run);
+/// `task held`: OUT/{results.json, table.md} of the garments' summaries, and the table printed.
+void report_held(const std::filesystem::path& out, const std::vector<task::HeldSummary>& s);
+/// `detect study`: DIR/{results.json, table.md}, and the table printed.
+int report_spread(const std::filesystem::path& dir, const task::StudyRun& run);
+/// `sim cap --episodes`: DIR/{episodes.csv, summary.json}; returns summary.json's object.
+std::string report_cap(const std::filesystem::path& dir, std::uint64_t seed, int episodes,
+                       const task::StudyRun& run);
+/// `policy study`: figures, curves.csv, sessions.csv, study.json and the findings printed, from
+/// the record's report (reading, panels, phi_init, half_width) and the sessions.
+void report_policy(const std::filesystem::path& dir, const task::StudyRecord& record,
+                   const task::StudyRun& run);
 
 /// Summary of any file hemline reads (PCD, PLY, OBJ, PNG/JPEG, camera JSON, sequence directory).
 /// @throws InvalidArgument if the file cannot be read or its type is unknown.

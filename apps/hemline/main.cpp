@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   hemline::cli::add_sim(app);
   hemline::cli::add_detect(app);
   hemline::cli::add_task(app);
+  hemline::cli::add_merge(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

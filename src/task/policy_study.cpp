@@ -9,26 +9,35 @@
 namespace hemline::task {
 using nlohmann::json;
 
+namespace {
+
+/// The unique variants (a setting in several panels runs once), and each key's position.
+struct UniqueVariants {
+  std::vector<const policy::StudyVariant*> list;
+  std::map<std::string, int> index;
+  explicit UniqueVariants(const std::vector<policy::StudyVariant>& variants) {
+    for (const auto& v : variants)
+      if (index.emplace(v.key(), static_cast<int>(list.size())).second) list.push_back(&v);
+  }
+};
+
+}  // namespace
+
 std::vector<policy::VariantResult> run_policy_study(
     const std::vector<policy::StudyVariant>& variants, const policy::ToyGeometry& geometry,
     const PolicyStudyOptions& o) {
   require(o.sessions >= 1, "run_policy_study: sessions = ", o.sessions, " must be >= 1");
   require(!variants.empty(), "run_policy_study: no variants");
   policy::validate(geometry);
-  // Unique keys (a setting that appears in several panels runs once).
-  std::vector<const policy::StudyVariant*> unique;
-  std::map<std::string, int> index;
+  for (const auto& v : variants) policy::validate(v.settings);
+  const UniqueVariants u(variants);
+  const std::vector<const policy::StudyVariant*>& unique = u.list;
   json keys = json::array();
-  for (const auto& v : variants) {
-    policy::validate(v.settings);
-    if (index.emplace(v.key(), static_cast<int>(unique.size())).second) {
-      unique.push_back(&v);
-      keys.push_back(v.key());
-    }
-  }
+  for (const auto* v : unique) keys.push_back(v->key());
   const int nk = static_cast<int>(unique.size());
   Study study;
   study.name = "policy figure 6.8";
+  study.report = o.report;
   study.settings = json{{"geometry", policy::to_text(geometry)}, {"variants", keys}}.dump();
   for (int s = 0; s < o.sessions; ++s)
     for (int k = 0; k < nk; ++k) study.seeds.push_back(policy::session_seed(*unique[k], s));
@@ -42,16 +51,26 @@ std::vector<policy::VariantResult> run_policy_study(
                 {"stop", policy::to_string(r.stop)}}
         .dump();
   };
-  const StudyRun run = run_study(study, o.run);
-  require(run.errors() == 0, "run_policy_study: ", run.errors(),
-          " sessions failed; the first: ", [&] {
-            for (const auto& t : run.trials)
-              if (!t.ok()) return t.error;
-            return std::string();
-          }());
+  return policy_results(variants, run_study(study, o.run), o.run.shard.count > 1);
+}
+
+std::vector<policy::VariantResult> policy_results(const std::vector<policy::StudyVariant>& variants,
+                                                  const StudyRun& run, bool partial) {
+  const UniqueVariants u(variants);
+  const int nk = static_cast<int>(u.list.size());
+  require(nk > 0, "policy_results: no variants");
+  require(run.errors() == 0, "policy study: ", run.errors(), " sessions failed; the first: ", [&] {
+    for (const auto& t : run.trials)
+      if (!t.ok()) return t.error;
+    return std::string();
+  }());
   std::vector<std::vector<policy::SessionResult>> res(static_cast<std::size_t>(nk));
   for (const TrialRecord& t : run.trials) {
+    const policy::StudyVariant& v = *u.list[static_cast<std::size_t>(t.index % nk)];
     const json j = json::parse(t.result);
+    require(j.contains("variant") && j["variant"] == v.key() && j.contains("solved") &&
+                j.contains("episodes") && j.contains("stop"),
+            "policy study: trial ", t.index, " is not a session of the variant ", v.key());
     policy::SessionResult r;
     r.solved = j.at("solved").get<bool>();
     r.episodes = j.at("episodes").get<int>();
@@ -59,8 +78,11 @@ std::vector<policy::VariantResult> run_policy_study(
     res[static_cast<std::size_t>(t.index % nk)].push_back(r);
   }
   std::vector<policy::VariantResult> out;
-  for (const auto& v : variants)
-    out.push_back(policy::summarize_variant(v, res[index.at(v.key())]));
+  for (const auto& v : variants) {
+    auto& sessions = res[static_cast<std::size_t>(u.index.at(v.key()))];
+    if (partial && sessions.empty()) continue;
+    out.push_back(policy::summarize_variant(v, sessions));
+  }
   return out;
 }
 

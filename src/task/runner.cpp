@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "hemline/core/error.hpp"
+#include "hemline/core/hash.hpp"
 #include "hemline/io/output.hpp"
 
 namespace hemline::task {
@@ -70,6 +71,29 @@ std::string record_line(const TrialRecord& r) {
   else
     j["error"] = r.error;
   return j.dump() + "\n";
+}
+
+std::string shard_text(const Shard& s) {
+  return std::to_string(s.index + 1) + "/" + std::to_string(s.count);
+}
+
+std::string record_json(const StudyRecord& r) {
+  json j = {{"study", r.name},
+            {"settings", json::parse(r.settings)},
+            {"trials", r.trials},
+            {"seeds", r.seeds},
+            {"shard", shard_text(r.shard)}};
+  if (!r.report.empty()) j["report"] = json::parse(r.report);
+  return j.dump(1) + "\n";
+}
+
+/// The journal's text: one line per record, in trial order.
+std::string journal_text(std::vector<TrialRecord> records) {
+  std::sort(records.begin(), records.end(),
+            [](const TrialRecord& a, const TrialRecord& b) { return a.index < b.index; });
+  std::string out;
+  for (const auto& r : records) out += record_line(r);
+  return out;
 }
 
 /// The journal's records (a torn last line cut off when `repair`), checked against the record.
@@ -198,6 +222,132 @@ std::string format_duration(double s) {
   return buf;
 }
 
+std::string study_seeds_hash(const std::vector<std::uint64_t>& seeds) {
+  std::string text;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    if (i) text += ',';
+    text += std::to_string(seeds[i]);
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
+  return buf;
+}
+
+StudyRecord read_record(const fs::path& dir) {
+  const fs::path file = dir / kSettingsFile;
+  require(fs::exists(file), file.string(), ": missing (is ", dir.string(),
+          " the output directory of a study?)");
+  const json j = parse_object(read_all(file), file.string());
+  auto need = [&](const char* key, bool ok) {
+    require(j.contains(key) && ok, file.string(), ": no valid '", key,
+            "' (a record written before hemline recorded shards, or not a study record); run the "
+            "study again");
+  };
+  need("study", j.contains("study") && j["study"].is_string());
+  need("settings", j.contains("settings") && j["settings"].is_object());
+  need("trials", j.contains("trials") && j["trials"].is_number_unsigned());
+  need("seeds", j.contains("seeds") && j["seeds"].is_string());
+  need("shard", j.contains("shard") && j["shard"].is_string());
+  StudyRecord r;
+  r.name = j["study"].get<std::string>();
+  r.settings = j["settings"].dump();
+  if (j.contains("report")) {
+    require(j["report"].is_object(), file.string(), ": 'report' is not an object");
+    r.report = j["report"].dump();
+  }
+  require(j["trials"].get<std::uint64_t>() <= 100000000, file.string(), ": 'trials' out of range");
+  r.trials = static_cast<int>(j["trials"].get<std::uint64_t>());
+  r.seeds = j["seeds"].get<std::string>();
+  try {
+    r.shard = Shard::parse(j["shard"].get<std::string>());
+  } catch (const std::exception& e) {
+    fail(file.string(), ": ", e.what());
+  }
+  return r;
+}
+
+MergedStudy merge_shards(const std::vector<fs::path>& dirs) {
+  require(!dirs.empty(), "merge: no study directories given");
+  std::vector<StudyRecord> recs;
+  for (const auto& d : dirs) recs.push_back(read_record(d));
+  const StudyRecord& r0 = recs[0];
+  const std::string a = dirs[0].string();
+  for (std::size_t i = 1; i < dirs.size(); ++i) {
+    const StudyRecord& r = recs[i];
+    const std::string b = dirs[i].string();
+    auto same = [&](bool ok, const std::string& what) {
+      require(ok, "merge: ", a, " and ", b, " are not shards of one study: ", what);
+    };
+    same(r.name == r0.name, "the studies '" + r0.name + "' and '" + r.name + "'");
+    const std::string d = first_difference(json::parse(r0.settings), json::parse(r.settings));
+    same(d.empty(), "the setting '" + d + "' differs");
+    const std::string dr =
+        first_difference(r0.report.empty() ? json::object() : json::parse(r0.report),
+                         r.report.empty() ? json::object() : json::parse(r.report));
+    same(dr.empty(), "the report's '" + dr + "' differs");
+    same(r.trials == r0.trials, to_message(r0.trials, " and ", r.trials, " trials"));
+    same(r.seeds == r0.seeds, "other seeds (seed hashes " + r0.seeds + " and " + r.seeds + ")");
+    same(r.shard.count == r0.shard.count, "shards of " + shard_text(r0.shard) + " and " +
+                                              shard_text(r.shard) + " (another shard count)");
+  }
+  const int n_shards = r0.shard.count;
+  std::vector<int> owner(static_cast<std::size_t>(n_shards), -1);
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    int& o = owner[static_cast<std::size_t>(recs[i].shard.index)];
+    require(o < 0, "merge: shard ", shard_text(recs[i].shard),
+            " is given twice: ", dirs[static_cast<std::size_t>(o < 0 ? 0 : o)].string(), " and ",
+            dirs[i].string());
+    o = static_cast<int>(i);
+  }
+  std::string missing;
+  for (int k = 0; k < n_shards; ++k)
+    if (owner[static_cast<std::size_t>(k)] < 0)
+      missing += (missing.empty() ? "" : ", ") + shard_text(Shard{k, n_shards});
+  require(missing.empty(), "merge: shard ", missing, " of the study '", r0.name,
+          "' is missing (run it with --shard, or give its directory)");
+
+  MergedStudy out;
+  out.record = r0;
+  out.record.shard = Shard{};
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const Shard& sh = recs[i].shard;
+    StudyRun part = read_study(dirs[i], r0.name, r0.settings);
+    std::vector<char> seen(static_cast<std::size_t>(r0.trials), 0);
+    for (auto& t : part.trials) {
+      if (t.index >= r0.trials) {
+        ++out.beyond;
+        continue;
+      }
+      require(sh.contains(t.index), "merge: ", dirs[i].string(), " (shard ", shard_text(sh),
+              ") holds trial ", t.index, ", which belongs to shard ",
+              shard_text(Shard{t.index % n_shards, n_shards}),
+              " (was it resumed with another --shard?)");
+      seen[static_cast<std::size_t>(t.index)] = 1;
+      out.run.trials.push_back(std::move(t));
+    }
+    std::string lacking;
+    int n_lacking = 0, expected = 0;
+    for (int t = sh.index; t < r0.trials; t += n_shards) {
+      ++expected;
+      if (seen[static_cast<std::size_t>(t)]) continue;
+      if (++n_lacking <= 5) lacking += (lacking.empty() ? "" : ", ") + std::to_string(t);
+    }
+    require(n_lacking == 0, "merge: ", dirs[i].string(), " (shard ", shard_text(sh), ") lacks ",
+            n_lacking, " of its ", expected, " trials (", lacking, n_lacking > 5 ? ", …" : "",
+            "): finish it with --resume");
+  }
+  std::sort(out.run.trials.begin(), out.run.trials.end(),
+            [](const TrialRecord& x, const TrialRecord& y) { return x.index < y.index; });
+  return out;
+}
+
+void write_study(const fs::path& dir, const StudyRecord& record, const StudyRun& run) {
+  StudyRecord r = record;
+  r.shard = Shard{};
+  io::write_file_atomic(dir / kSettingsFile, record_json(r));
+  io::write_file_atomic(dir / kJournalFile, journal_text(run.trials));
+}
+
 StudyRun read_study(const fs::path& dir, const std::string& name, const std::string& settings) {
   check_settings(dir, name, settings);
   const fs::path journal = dir / kJournalFile;
@@ -220,15 +370,28 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
   const json settings = parse_object(study.settings, "run_study: the settings of " + study.name);
   StudyRun out;
   std::map<int, TrialRecord> kept;
+  std::vector<TrialRecord> others;  // journal records of other shards or beyond n: kept as they are
   std::optional<io::AppendFile> journal;
+  StudyRecord record;
+  record.name = study.name;
+  record.settings = settings.dump();
+  if (!study.report.empty())
+    record.report = parse_object(study.report, "run_study: the report of " + study.name).dump();
+  record.trials = n;
+  record.seeds = study_seeds_hash(study.seeds);
+  record.shard = o.shard;
+  fs::path jpath;
   if (!o.dir.empty()) {
     require(fs::is_directory(o.dir), o.dir.string(), ": not a directory");
-    const fs::path jpath = o.dir / kJournalFile;
+    jpath = o.dir / kJournalFile;
     if (o.resume && fs::exists(jpath)) {
       check_settings(o.dir, study.name, study.settings);
       Journal j = read_journal(jpath);
       for (auto& [i, r] : by_index(std::move(j.records), jpath)) {
-        if (i >= n || !o.shard.contains(i)) continue;
+        if (i >= n || !o.shard.contains(i)) {
+          others.push_back(std::move(r));
+          continue;
+        }
         require(r.seed == study.seeds[static_cast<std::size_t>(i)], jpath.string(), ": trial ", i,
                 " was run with seed ", r.seed, ", but this run's trial ", i, " has seed ",
                 study.seeds[static_cast<std::size_t>(i)], "; resume with the same seed");
@@ -243,14 +406,14 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
         }
         kept.emplace(i, std::move(r));
       }
+      io::write_file_atomic(o.dir / kSettingsFile, record_json(record));
       journal.emplace(jpath);
       if (j.torn_bytes > 0) {
         journal->truncate(j.good_size);
         out.repaired_bytes = j.torn_bytes;
       }
     } else {
-      io::write_file_atomic(o.dir / kSettingsFile,
-                            json{{"study", study.name}, {"settings", settings}}.dump(1) + "\n");
+      io::write_file_atomic(o.dir / kSettingsFile, record_json(record));
       io::write_file_atomic(jpath, std::string_view());
       journal.emplace(jpath);
     }
@@ -317,7 +480,9 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
     cv.notify_all();
   };
   std::vector<std::thread> pool;
-  for (int i = 0; i < running; ++i) pool.emplace_back(worker);
+  // Not `i < running`: a worker that finishes early decrements it while the pool starts.
+  const int n_workers = running;
+  for (int i = 0; i < n_workers; ++i) pool.emplace_back(worker);
   std::exception_ptr failure;
   while (true) {
     std::deque<TrialRecord> batch;
@@ -349,6 +514,13 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
   if (failure) std::rethrow_exception(failure);
   std::sort(results.begin(), results.end(),
             [](const TrialRecord& a, const TrialRecord& b) { return a.index < b.index; });
+  if (journal) {
+    // The journal in trial order, so that it does not depend on the threads or the shards.
+    journal.reset();
+    std::vector<TrialRecord> all = std::move(others);
+    all.insert(all.end(), results.begin(), results.end());
+    io::write_file_atomic(jpath, journal_text(std::move(all)));
+  }
   out.trials = std::move(results);
   return out;
 }

@@ -154,6 +154,108 @@ TEST(Runner, ShardsTogetherAreTheWholeRun) {
   fs::remove_all(dir);
 }
 
+TEST(Runner, MergedShardsAreByteForByteTheOneProcessRun) {
+  const fs::path dir = test::temp_dir("runner_merge");
+  StudyOptions one;
+  one.dir = dir / "one";
+  one.threads = 3;
+  fs::create_directories(one.dir);
+  Study st = squares(11);
+  st.report = R"({"figure": "a"})";
+  run_study(st, one);
+  std::vector<fs::path> shards;
+  for (int k : {2, 0, 1}) {  // any order
+    StudyOptions o;
+    o.dir = dir / ("s" + std::to_string(k));
+    fs::create_directories(o.dir);
+    o.shard = Shard{k, 3};
+    o.threads = 2;
+    run_study(st, o);
+    shards.push_back(o.dir);
+  }
+  const StudyRecord rec = read_record(shards[1]);
+  EXPECT_EQ(rec.name, "squares");
+  EXPECT_EQ(rec.trials, 11);
+  EXPECT_EQ(rec.shard.index, 0);
+  EXPECT_EQ(rec.shard.count, 3);
+  EXPECT_EQ(rec.seeds, study_seeds_hash(st.seeds));
+  EXPECT_EQ(nlohmann::json::parse(rec.report)["figure"], "a");
+  const MergedStudy m = merge_shards(shards);
+  ASSERT_EQ(m.run.trials.size(), 11u);
+  for (int k = 0; k < 11; ++k) EXPECT_EQ(m.run.trials[k].index, k);
+  EXPECT_EQ(m.beyond, 0);
+  fs::create_directories(dir / "merged");
+  write_study(dir / "merged", m.record, m.run);
+  EXPECT_EQ(text_of(dir / "merged" / "settings.json"), text_of(one.dir / "settings.json"));
+  EXPECT_EQ(text_of(dir / "merged" / "trials.jsonl"), text_of(one.dir / "trials.jsonl"));
+  // the journal of one run is in trial order whatever the threads
+  std::istringstream lines(text_of(one.dir / "trials.jsonl"));
+  std::string line;
+  for (int k = 0; std::getline(lines, line); ++k)
+    EXPECT_EQ(nlohmann::json::parse(line)["trial"].get<int>(), k);
+  fs::remove_all(dir);
+}
+
+TEST(Runner, MergeRefusesWhatIsNotOneStudy) {
+  const fs::path dir = test::temp_dir("runner_merge_bad");
+  auto shard = [&](const std::string& name, Study st, Shard sh) {
+    StudyOptions o;
+    o.dir = dir / name;
+    fs::create_directories(o.dir);
+    o.shard = sh;
+    run_study(st, o);
+    return o.dir;
+  };
+  const fs::path a = shard("a", squares(6), {0, 2}), b = shard("b", squares(6), {1, 2});
+  EXPECT_EQ(merge_shards({b, a}).run.trials.size(), 6u);
+  Study cubes = squares(6);
+  cubes.settings = R"({"power": 3})";
+  EXPECT_INVALID(merge_shards({a, shard("c", cubes, {1, 2})}), "the setting 'power' differs");
+  Study other_seeds = squares(6);
+  other_seeds.seeds[3] = 7;
+  EXPECT_INVALID(merge_shards({a, shard("d", other_seeds, {1, 2})}), "other seeds");
+  EXPECT_INVALID(merge_shards({a, shard("e", squares(7), {1, 2})}), "6 and 7 trials");
+  EXPECT_INVALID(merge_shards({a, shard("f", squares(6), {1, 3})}), "another shard count");
+  EXPECT_INVALID(merge_shards({a}), "shard 2/2 of the study 'squares' is missing");
+  EXPECT_INVALID(merge_shards({a, a, b}), "shard 1/2 is given twice");
+  Study renamed = squares(6);
+  renamed.name = "cubes";
+  EXPECT_INVALID(merge_shards({a, shard("g", renamed, {1, 2})}),
+                 "the studies 'squares' and 'cubes'");
+  Study reported = squares(6);
+  reported.report = R"({"panel": "b"})";
+  EXPECT_INVALID(merge_shards({a, shard("h", reported, {1, 2})}), "the report's 'panel' differs");
+  // b lacking a trial, or holding one of a's
+  const std::string journal = text_of(b / "trials.jsonl");
+  { std::ofstream(b / "trials.jsonl") << journal.substr(0, journal.find('\n') + 1); }
+  EXPECT_INVALID(merge_shards({a, b}), "lacks 2 of its 3 trials (3, 5): finish it with --resume");
+  {
+    const std::string first_of_a = text_of(a / "trials.jsonl");
+    std::ofstream(b / "trials.jsonl") << journal << first_of_a.substr(0, first_of_a.find('\n') + 1);
+  }
+  EXPECT_INVALID(merge_shards({a, b}), "holds trial 0, which belongs to shard 1/2");
+  // a record written before shards were recorded
+  { std::ofstream(a / "settings.json") << R"({"study": "squares", "settings": {"power": 2}})"; }
+  EXPECT_INVALID(read_record(a), "no valid 'trials'");
+  EXPECT_INVALID(read_record(dir / "none"), "missing");
+  fs::remove_all(dir);
+}
+
+TEST(Runner, ResumeWithFewerTrialsKeepsTheRest) {
+  const fs::path dir = test::temp_dir("runner_fewer");
+  StudyOptions o;
+  o.dir = dir;
+  run_study(squares(8), o);
+  o.resume = true;
+  EXPECT_EQ(run_study(squares(5), o).trials.size(), 5u);
+  // the journal keeps all eight; read as the five-trial study, merge counts three beyond it
+  EXPECT_EQ(read_study(dir, "squares", R"({"power": 2})").trials.size(), 8u);
+  const MergedStudy m = merge_shards({dir});
+  EXPECT_EQ(m.run.trials.size(), 5u);
+  EXPECT_EQ(m.beyond, 3);
+  fs::remove_all(dir);
+}
+
 TEST(Runner, BadOptions) {
   StudyOptions o;
   o.threads = 0;

@@ -3,11 +3,15 @@
 //
 // A study is a list of trials (trial k has seed seeds[k]) and a function that runs one and
 // returns its result as a JSON object; a trial's result depends only on the settings and its
-// seed, never on the thread, the shard or the order it ran in. In `dir` the runner keeps
-//   settings.json   {"study": NAME, "settings": {...every setting by name...}}
+// seed, never on the thread, the shard or the order it ran in, so that a study run in one
+// process, in shards on several machines and merged (merge_shards), or on a cluster gives the
+// same records. In `dir` the runner keeps
+//   settings.json   {"study": NAME, "settings": {...every setting by name...}, "report": {...}
+//                   (optional: what shapes the outputs but not the trials), "trials": n,
+//                   "seeds": fnv1a of the seed list (16 hex digits), "shard": "K/N"}
 //   trials.jsonl    one line per finished trial, appended and fsynced as it finishes:
 //                   {"trial": k, "seed": s, "result": {...}} or {"trial": k, "seed": s,
-//                   "error": "what it threw"}
+//                   "error": "what it threw"}; rewritten in trial order when the run ends
 // A new run replaces both. With `resume` it keeps the journal's results and runs only the
 // missing trials (and those that threw), after checking that the kept ones belong to this study:
 // the same name and settings (else an error naming the first setting that differs), the same
@@ -73,6 +77,9 @@ struct Study {
   /// Optional: checks a kept trial's result on --resume (throws what is wrong with it); a kept
   /// result it rejects makes the resume an error naming the journal and the trial.
   std::function<void(const std::string& result)> check_kept;
+  /// Optional JSON object: the inputs that shape the study's outputs (tables, figures) but not
+  /// its trials, kept in the record so that merged shards are reported as one run.
+  std::string report;
 };
 
 struct StudyRun {
@@ -93,6 +100,40 @@ StudyRun run_study(const Study& study, const StudyOptions& options);
 /// @throws InvalidArgument as run_study's resume.
 StudyRun read_study(const std::filesystem::path& dir, const std::string& name,
                     const std::string& settings);
+
+/// A study directory's settings record (settings.json).
+struct StudyRecord {
+  std::string name;
+  std::string settings;  ///< JSON object
+  std::string report;    ///< JSON object, or empty
+  int trials = 0;        ///< the study's trial count
+  std::string seeds;     ///< fnv1a of the seed list (study_seeds_hash)
+  Shard shard;           ///< the trials the directory holds
+};
+/// @throws InvalidArgument naming the file if it is missing, not JSON, or not a complete record
+///   (a record written before shards were recorded is refused: run the study again).
+StudyRecord read_record(const std::filesystem::path& dir);
+/// 16 hex digits of FNV-1a over the seeds in decimal, comma-separated.
+std::string study_seeds_hash(const std::vector<std::uint64_t>& seeds);
+
+struct MergedStudy {
+  StudyRecord record;  ///< of the whole study (shard 1/1)
+  StudyRun run;        ///< every trial of the study, by index (errors included)
+  /// Kept trials whose index lies beyond the study's count (an earlier, larger run resumed with
+  /// fewer trials): left out, and counted here so that the caller says so.
+  int beyond = 0;
+};
+/// Joins the directories of one study's shards (written by run_study with --shard K/N).
+/// @throws InvalidArgument naming the directories when they are not shards of one study (name,
+///   settings — the first that differs —, report, trial count, seeds or shard count differ), a
+///   shard is given twice or missing, a directory holds a trial of another shard, or a shard
+///   lacks some of its trials (unfinished: resume it).
+MergedStudy merge_shards(const std::vector<std::filesystem::path>& dirs);
+
+/// Writes `dir`/{settings.json, trials.jsonl} as a run of the whole study in one process would
+/// (record with shard 1/1, journal in trial order) into the existing directory `dir`.
+/// @throws InvalidArgument if a write fails.
+void write_study(const std::filesystem::path& dir, const StudyRecord& record, const StudyRun& run);
 
 /// A duration for progress lines: "42 s", "3 min 05 s", "1 h 02 min".
 std::string format_duration(double seconds);
