@@ -45,6 +45,7 @@ bench:
 	./build/bench/held_bench
 	PYTHONPATH=build/python /usr/bin/python3 bench/held_py_bench.py
 	bench/cmaes_bench.sh build out/cmaes-bench
+	PYTHONPATH=build/python HEMLINE_CLI=build/apps/hemline/hemline /usr/bin/python3 bench/distributed_bench.py --out out/bench-dist
 
 ## libFuzzer + ASan/UBSan on every reader (60 s each)
 fuzz: deps

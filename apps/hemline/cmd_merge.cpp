@@ -43,8 +43,8 @@ void merge_figures(const std::vector<fs::path>& dirs, const fs::path& out) {
       const std::string bytes = read_bytes(e.path());
       const auto [it, fresh] = from.emplace(rel, d);
       if (!fresh) {
-        require(read_bytes(it->second / "figures" / rel) == bytes, "merge: figures/",
-                rel.string(), " differs between ", it->second.string(), " and ", d.string());
+        require(read_bytes(it->second / "figures" / rel) == bytes, "merge: figures/", rel.string(),
+                " differs between ", it->second.string(), " and ", d.string());
         continue;
       }
       fs::create_directories((out / "figures" / rel).parent_path());
@@ -138,8 +138,8 @@ void run_merge(const fs::path& out, const std::vector<fs::path>& inputs) {
     }
     report_held(out, summaries);
   }
-  require(errors == 0, errors, " trials failed with an error (their records are in ",
-          out.string(), "); the summaries leave them out");
+  require(errors == 0, errors, " trials failed with an error (their records are in ", out.string(),
+          "); the summaries leave them out");
 }
 
 }  // namespace

@@ -173,6 +173,15 @@ def _kept_shards(shards: pathlib.Path, argv: list, n: int) -> set:
     return kept
 
 
+def _study_argv(verb, args):
+    argv = verb.split() if isinstance(verb, str) else [str(v) for v in verb]
+    argv += [str(a) for a in args]
+    for a in argv:
+        if a.split("=")[0] in _OWN:
+            raise ValueError(f"{a}: run_study sets {', '.join(_OWN)} itself; leave it out of args")
+    return argv
+
+
 def _duration(s: float) -> str:
     s = int(round(s))
     if s < 60:
@@ -204,11 +213,7 @@ def run_study(client, verb, args=(), trials=None, out="out/distributed", batch=1
     """
     from distributed import as_completed  # imported here: the rest of hemline needs no Dask
 
-    argv = verb.split() if isinstance(verb, str) else list(verb)
-    argv += [str(a) for a in args]
-    for a in argv:
-        if a.split("=")[0] in _OWN:
-            raise ValueError(f"{a}: run_study sets {', '.join(_OWN)} itself; leave it out of args")
+    argv = _study_argv(verb, args)
     if trials is None:
         raise ValueError("trials: give the study's trial count (it sizes the shards)")
     n = shard_plan(trials, batch)
@@ -281,6 +286,8 @@ def main(argv=None):
     from distributed import Client, LocalCluster
 
     try:
+        _study_argv(study, ())
+        shard_plan(a.trials, a.batch)
         if a.scheduler:
             client = Client(a.scheduler)
         else:

@@ -151,3 +151,51 @@ def test_a_worker_killed_mid_run_loses_and_doubles_no_trial(tmp_path, cluster):
     assert_same(tmp_path / "one", tmp_path / "dask")
     indices = [line.split(",")[0] for line in (tmp_path / "dask" / "trials.jsonl").read_text().splitlines()]
     assert len(indices) == 6 and len(set(indices)) == 6
+
+
+def test_the_shell_form_runs_a_study(tmp_path):
+    pytest.importorskip("distributed", reason="python3-distributed not installed")
+    import sys
+
+    run(*POLICY, "--out", tmp_path / "one")
+    env = dict(os.environ, HEMLINE_CLI=CLI)
+    p = subprocess.run([sys.executable, "-m", "hemline.distributed", "--local", "1", "--trials", "30",
+                        "--batch", "10", "--out", str(tmp_path / "dask"), "--", *POLICY],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 0, p.stderr
+    assert '"shards": 3' in p.stdout
+    assert "distributed: 3/3 shards (30 trials)" in p.stderr
+    assert_same(tmp_path / "one", tmp_path / "dask")
+    p = subprocess.run([sys.executable, "-m", "hemline.distributed", "--trials", "3", "--out",
+                        str(tmp_path / "x"), "--", *POLICY, "--out", "y"],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 1 and "leave it out of args" in p.stderr
+
+
+def untimed(v):
+    """A JSON value without the detectors' run times (keys with "_ms")."""
+    if isinstance(v, dict):
+        return {k: untimed(x) for k, x in v.items() if "_ms" not in k}
+    if isinstance(v, list):
+        return [untimed(x) for x in v]
+    return v
+
+
+def test_spread_study_shards_merge_with_their_figures(tmp_path):
+    import json
+
+    run("detect", "study", "--threads", "2", "--figures", "1", "--out", tmp_path / "one")
+    for k in (1, 2):
+        run("detect", "study", "--threads", "1", "--figures", "1", "--shard", f"{k}/2", "--out", tmp_path / f"s{k}")
+    run("merge", "--out", tmp_path / "m", tmp_path / "s1", tmp_path / "s2")
+    one, merged = files(tmp_path / "one"), files(tmp_path / "m")
+    assert sorted(one) == sorted(merged) and any(k.startswith("figures/") for k in one)
+    for name in one:
+        if name.endswith(".jsonl"):
+            a = [untimed(json.loads(l)) for l in one[name].splitlines()]
+            b = [untimed(json.loads(l)) for l in merged[name].splitlines()]
+            assert a == b and len(a) == 72, name
+        elif name.endswith(".json"):
+            assert untimed(json.loads(one[name])) == untimed(json.loads(merged[name])), name
+        else:  # table.md, the figures
+            assert one[name] == merged[name], name
