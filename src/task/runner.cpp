@@ -15,6 +15,10 @@
 #include <sstream>
 #include <thread>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include "hemline/core/error.hpp"
 #include "hemline/core/hash.hpp"
 #include "hemline/io/output.hpp"
@@ -86,6 +90,29 @@ std::string record_json(const StudyRecord& r) {
   if (!r.report.empty()) j["report"] = json::parse(r.report);
   return j.dump(1) + "\n";
 }
+
+/// An exclusive advisory lock (flock) on a study directory for the length of a run, so that two
+/// runs into one directory (two terminals, two cluster jobs) cannot interleave their journals.
+/// The directory itself is locked: no lock file is left in it.
+class DirLock {
+ public:
+  explicit DirLock(const fs::path& dir) {
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    require(fd_ >= 0, dir.string(), ": cannot be opened to lock it");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      fail(dir.string(),
+           ": another run is writing this study (it holds the directory's lock); "
+           "wait for it to end, or give another output directory");
+    }
+  }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+  ~DirLock() { ::close(fd_); }  // closing releases the lock
+
+ private:
+  int fd_ = -1;
+};
 
 /// The journal's text: one line per record, in trial order.
 std::string journal_text(std::vector<TrialRecord> records) {
@@ -371,6 +398,7 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
   StudyRun out;
   std::map<int, TrialRecord> kept;
   std::vector<TrialRecord> others;  // journal records of other shards or beyond n: kept as they are
+  std::optional<DirLock> dir_lock;  // released after the journal is closed
   std::optional<io::AppendFile> journal;
   StudyRecord record;
   record.name = study.name;
@@ -383,6 +411,7 @@ StudyRun run_study(const Study& study, const StudyOptions& o) {
   fs::path jpath;
   if (!o.dir.empty()) {
     require(fs::is_directory(o.dir), o.dir.string(), ": not a directory");
+    dir_lock.emplace(o.dir);
     jpath = o.dir / kJournalFile;
     if (o.resume && fs::exists(jpath)) {
       check_settings(o.dir, study.name, study.settings);

@@ -256,6 +256,29 @@ TEST(Runner, ResumeWithFewerTrialsKeepsTheRest) {
   fs::remove_all(dir);
 }
 
+TEST(Runner, ASecondRunIntoTheSameDirectoryIsRefused) {
+  const fs::path dir = test::temp_dir("runner_lock");
+  StudyOptions o;
+  o.dir = dir;
+  o.threads = 1;
+  std::string inner;
+  Study outer = squares(2);
+  outer.run = [&](int k, std::uint64_t) {
+    if (k == 0) {
+      try {
+        run_study(squares(1), o);  // while the outer run holds the directory
+      } catch (const std::exception& e) {
+        inner = e.what();
+      }
+    }
+    return nlohmann::json{{"k", k}}.dump();
+  };
+  EXPECT_EQ(run_study(outer, o).errors(), 0);
+  EXPECT_NE(inner.find("another run is writing this study"), std::string::npos) << inner;
+  EXPECT_EQ(run_study(squares(1), o).trials.size(), 1u);  // released when the run ended
+  fs::remove_all(dir);
+}
+
 TEST(Runner, BadOptions) {
   StudyOptions o;
   o.threads = 0;

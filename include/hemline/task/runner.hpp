@@ -17,7 +17,8 @@
 // the same name and settings (else an error naming the first setting that differs), the same
 // seed per trial, no trial twice. A torn last line (a run interrupted mid-write) is cut off and
 // run again; any other damaged line is refused (naming file and line). Kept trials beyond this
-// run's count stay in the journal but are not returned.
+// run's count stay in the journal but are not returned. A run holds an exclusive lock (flock) on
+// `dir` while it runs: a second run into the same directory is refused, not interleaved.
 //
 // A trial that throws is recorded with its message and the study goes on; infrastructure
 // failures (a journal that cannot be written) stop the study and throw in the calling thread.
