@@ -28,32 +28,6 @@ from hemline import distributed as hd
 CLI = os.environ.get("HEMLINE_CLI", "hemline")
 
 
-def untimed(v):
-    """A JSON value without its timings (keys with "_ms" in them: the detector's run time)."""
-    if isinstance(v, dict):
-        return {k: untimed(x) for k, x in v.items() if "_ms" not in k}
-    if isinstance(v, list):
-        return [untimed(x) for x in v]
-    return v
-
-
-def files(d):
-    """{relative path: contents}, JSON and JSON lines without timings."""
-    d = pathlib.Path(d)
-    out = {}
-    for f in sorted(d.rglob("*")):
-        rel = f.relative_to(d)
-        if not f.is_file() or rel.parts[0] == "shards":
-            continue
-        data = f.read_bytes()
-        if f.suffix == ".json":
-            data = untimed(json.loads(data))
-        elif f.suffix == ".jsonl":
-            data = [untimed(json.loads(line)) for line in data.splitlines()]
-        out[rel.as_posix()] = data
-    return out
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=50)
@@ -76,7 +50,7 @@ def main():
     client = Client(cluster)
     r = hd.run_study(client, held[:2], held[2:], trials=a.trials, out=out / "dask", batch=1,
                      cli=CLI)
-    same = files(out / "one") == files(out / "dask")  # byte for byte but the timings
+    same = hd.study_files(out / "one") == hd.study_files(out / "dask")  # but the timings
     print(f"LocalCluster, {a.workers} workers: {r['wall_s']:.1f} s, speed-up "
           f"{one_wall / r['wall_s']:.2f}, files identical: {same}", flush=True)
 

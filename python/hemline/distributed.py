@@ -39,7 +39,7 @@ import sys
 import tempfile
 import time
 
-__all__ = ["run_study", "StudyFailed", "shard_plan"]
+__all__ = ["run_study", "StudyFailed", "shard_plan", "study_files"]
 
 # Options the driver sets itself; given in `args` they would make the shards disagree.
 _OWN = ("--out", "--shard", "--threads", "--resume")
@@ -171,6 +171,35 @@ def _kept_shards(shards: pathlib.Path, argv: list, n: int) -> set:
                               "trials or batch): use the same, or another out directory")
         kept.add(int(k_s))
     return kept
+
+
+def _untimed(v):
+    if isinstance(v, dict):
+        return {k: _untimed(x) for k, x in v.items() if "_ms" not in k}
+    if isinstance(v, list):
+        return [_untimed(x) for x in v]
+    return v
+
+
+def study_files(directory, timings=False) -> dict:
+    """A study directory's files as {relative path: contents}, to compare two runs of a study
+    (``study_files(a) == study_files(b)``); OUT/shards is left out. Unless `timings`, JSON and
+    JSON-lines files are parsed and their timings (keys containing "_ms": the detectors' run
+    times, the only values that differ between two runs of a study) removed; other files are
+    bytes."""
+    d = pathlib.Path(directory)
+    out = {}
+    for f in sorted(d.rglob("*")):
+        rel = f.relative_to(d)
+        if not f.is_file() or rel.parts[0] == "shards":
+            continue
+        data = f.read_bytes()
+        if not timings and f.suffix == ".json":
+            data = _untimed(json.loads(data))
+        elif not timings and f.suffix == ".jsonl":
+            data = [_untimed(json.loads(line)) for line in data.splitlines()]
+        out[rel.as_posix()] = data
+    return out
 
 
 def _study_argv(verb, args):

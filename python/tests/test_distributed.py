@@ -22,10 +22,10 @@ def run(*args, check=True):
     return p
 
 
-def files(d, skip=("shards",)):
-    d = pathlib.Path(d)
-    return {f.relative_to(d).as_posix(): f.read_bytes() for f in sorted(d.rglob("*"))
-            if f.is_file() and f.relative_to(d).parts[0] not in skip}
+def files(d):
+    from hemline.distributed import study_files
+
+    return study_files(d, timings=True)  # every file as bytes
 
 
 def assert_same(a, b):
@@ -172,30 +172,13 @@ def test_the_shell_form_runs_a_study(tmp_path):
     assert p.returncode == 1 and "leave it out of args" in p.stderr
 
 
-def untimed(v):
-    """A JSON value without the detectors' run times (keys with "_ms")."""
-    if isinstance(v, dict):
-        return {k: untimed(x) for k, x in v.items() if "_ms" not in k}
-    if isinstance(v, list):
-        return [untimed(x) for x in v]
-    return v
-
-
 def test_spread_study_shards_merge_with_their_figures(tmp_path):
-    import json
-
     run("detect", "study", "--threads", "2", "--figures", "1", "--out", tmp_path / "one")
     for k in (1, 2):
         run("detect", "study", "--threads", "1", "--figures", "1", "--shard", f"{k}/2", "--out", tmp_path / f"s{k}")
     run("merge", "--out", tmp_path / "m", tmp_path / "s1", tmp_path / "s2")
-    one, merged = files(tmp_path / "one"), files(tmp_path / "m")
-    assert sorted(one) == sorted(merged) and any(k.startswith("figures/") for k in one)
-    for name in one:
-        if name.endswith(".jsonl"):
-            a = [untimed(json.loads(l)) for l in one[name].splitlines()]
-            b = [untimed(json.loads(l)) for l in merged[name].splitlines()]
-            assert a == b and len(a) == 72, name
-        elif name.endswith(".json"):
-            assert untimed(json.loads(one[name])) == untimed(json.loads(merged[name])), name
-        else:  # table.md, the figures
-            assert one[name] == merged[name], name
+    from hemline.distributed import study_files
+
+    one, merged = study_files(tmp_path / "one"), study_files(tmp_path / "m")
+    assert any(k.startswith("figures/") for k in one) and len(one["trials.jsonl"]) == 72
+    assert one == merged  # the figures and table.md byte for byte, the JSON but the timings
