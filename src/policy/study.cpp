@@ -310,11 +310,15 @@ std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {
   auto points = [](const Interval& i) {
     return to_message("[", std::lround(100 * i.lo), ", ", std::lround(100 * i.hi), "] points");
   };
-  // "a is worse than b" (b − a > 0): holds if the interval is above 0, differs if it lies below
-  // 2 points (the effect absent or reversed), else undecided.
-  auto better = [](const Interval& i, double negligible) {
-    return i.lo > 0 ? Verdict::Holds : i.hi < negligible ? Verdict::Differs : Verdict::Undecided;
+  // "the effect exceeds `holds_above`": holds if the whole interval lies above it, differs if the
+  // whole interval lies below `differs_below` (the effect absent or reversed), else undecided.
+  auto above = [](const Interval& i, double holds_above, double differs_below) {
+    return i.lo > holds_above     ? Verdict::Holds
+           : i.hi < differs_below ? Verdict::Differs
+                                  : Verdict::Undecided;
   };
+  // "a is worse than b" (b − a > 0), differing below `negligible`.
+  auto better = [&](const Interval& i, double negligible) { return above(i, 0, negligible); };
   // "little influence": every pairwise difference within ±margin.
   auto alike = [&](const std::vector<const VariantResult*>& rs, double margin, std::string& m) {
     bool all_in = true, some_out = false;
@@ -367,12 +371,8 @@ std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {
   {
     const Interval gain = median_difference(solved_eps(pre60), solved_eps(none), 3);  // none − pre
     const Interval solved = diff(none, pre60);  // p_pre − p_none
-    const Verdict speed = gain.lo > 0   ? Verdict::Holds
-                          : gain.hi < 2 ? Verdict::Differs
-                                        : Verdict::Undecided;
-    const Verdict not_worse = solved.lo > -0.02   ? Verdict::Holds
-                              : solved.hi < -0.02 ? Verdict::Differs
-                                                  : Verdict::Undecided;
+    const Verdict speed = above(gain, 0, 2);
+    const Verdict not_worse = above(solved, -0.02, -0.02);
     f.push_back({"d", "pre-selection with lambda_pre = 60 speeds learning greatly",
                  to_message("median episodes: no surrogate ", med(none), ", lambda_pre 60 ",
                             med(pre60), " (difference [", std::lround(gain.lo), ", ",
@@ -388,12 +388,8 @@ std::vector<Finding> check_findings(const std::vector<VariantResult>& results) {
     const auto &k2 = get("e", "k = 2"), &k10 = get("e", "k = 10");
     const Interval speed = median_difference(solved_eps(k2), solved_eps(k10), 4);  // m10 − m2
     const Interval solved = diff(k10, k2);                                         // p2 − p10
-    const Verdict faster = speed.lo > 0   ? Verdict::Holds
-                           : speed.hi < 0 ? Verdict::Differs
-                                          : Verdict::Undecided;
-    const Verdict not_worse = solved.lo > -0.02   ? Verdict::Holds
-                              : solved.hi < -0.02 ? Verdict::Differs
-                                                  : Verdict::Undecided;
+    const Verdict faster = above(speed, 0, 0);
+    const Verdict not_worse = above(solved, -0.02, -0.02);
     f.push_back({"e", "small k (k = 2) slightly better",
                  to_message("k=2: ", share(k2), ", median ", med(k2), "; k=10: ", share(k10),
                             ", median ", med(k10), " (k=10 − k=2: [", std::lround(speed.lo), ", ",
