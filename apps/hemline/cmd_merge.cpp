@@ -2,14 +2,13 @@
 // into the directory one run of the whole study would have written — its record and journal
 // (task::merge_shards, task::write_study), its figures, and the tables, CSV and JSON the study's
 // verb writes from its trials (the same report_* functions).
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "commands.hpp"
 #include "hemline/core/error.hpp"
+#include "hemline/io/json.hpp"
 #include "hemline/io/output.hpp"
 
 namespace hemline::cli {
@@ -22,11 +21,7 @@ namespace {
 constexpr const char* kRecord = "settings.json";
 
 std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  require(in.good(), p.string(), ": cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return io::strict::read_text_file(p, "figure");
 }
 
 /// Copies every file under IN/figures of each shard into OUT/figures. Shards write the figures

@@ -154,9 +154,10 @@ def _kept_shards(shards: pathlib.Path, argv: list, n: int) -> set:
     """The shards a previous run wrote; refuses those of another command or shard count."""
     kept = set()
     for d in sorted(shards.iterdir()):
-        if d.name.startswith(".") or not d.is_dir():
-            if d.name.startswith("."):
-                shutil.rmtree(d, ignore_errors=True)  # an interrupted write: never a shard
+        if d.name.startswith("."):
+            shutil.rmtree(d, ignore_errors=True)  # an interrupted write: never a shard
+            continue
+        if not d.is_dir():
             continue
         meta = d / "shard.json"
         if not meta.exists():

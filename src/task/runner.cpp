@@ -7,12 +7,10 @@
 #include <cstdio>
 #include <deque>
 #include <exception>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 #include <thread>
 
 #include <fcntl.h>
@@ -21,6 +19,7 @@
 
 #include "hemline/core/error.hpp"
 #include "hemline/core/hash.hpp"
+#include "hemline/io/json.hpp"
 #include "hemline/io/output.hpp"
 
 namespace hemline::task {
@@ -47,14 +46,9 @@ std::string first_difference(const json& a, const json& b, const std::string& at
   return a == b ? "" : (at.empty() ? "(the whole value)" : at);
 }
 
+/// A study file's text (io::strict::read_text_file: a pipe or device is refused).
 std::string read_all(const fs::path& p) {
-  io::check_input_file(p);
-  std::ifstream in(p, std::ios::binary);
-  require(in.good(), p.string(), ": cannot open for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  require(!in.bad(), p.string(), ": read failed");
-  return ss.str();
+  return io::strict::read_text_file(p, "study file");
 }
 
 json parse_object(const std::string& text, const std::string& where) {
@@ -266,7 +260,7 @@ StudyRecord read_record(const fs::path& dir) {
           " the output directory of a study?)");
   const json j = parse_object(read_all(file), file.string());
   auto need = [&](const char* key, bool ok) {
-    require(j.contains(key) && ok, file.string(), ": no valid '", key,
+    require(ok, file.string(), ": no valid '", key,
             "' (a record written before hemline recorded shards, or not a study record); run the "
             "study again");
   };
