@@ -8,8 +8,8 @@
 
 #include "hemline/core/error.hpp"
 #include "hemline/head/coordinates.hpp"
+#include "hemline/head/policy_path.hpp"
 #include "hemline/policy/bspline.hpp"
-#include "hemline/policy/head_policy.hpp"
 #include "hemline/policy/study.hpp"
 #include "hemline/task/policy_study.hpp"
 
@@ -253,7 +253,7 @@ void bind_policy(py::module_& m) {
   m.def(
       "head_policy_path",
       [](const head::Ellipsoid& e, const std::vector<double>& control, int samples) {
-        const auto p = head_policy_path(e, control, samples);
+        const auto p = head::head_policy_path(e, control, samples);
         Eigen::MatrixXd left(samples, 3), right(samples, 3);
         for (int i = 0; i < samples; ++i) {
           left.row(i) = p.left[i].position.transpose();

@@ -54,14 +54,13 @@ hemline_add_module(detect
   PRIVATE_DEPS hemline::io opencv::core opencv::imgproc nlohmann_json::nlohmann_json)
 target_compile_definitions(hemline_detect PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
-hemline_add_module(head
-  SOURCES head/coordinates.cpp
-  PUBLIC_DEPS hemline::core hemline::robot Eigen3::Eigen)
-
 hemline_add_module(policy
   SOURCES policy/cmaes.cpp policy/surrogate.cpp policy/bspline.cpp policy/toy.cpp policy/study.cpp
-          policy/head_policy.cpp
-  PUBLIC_DEPS hemline::core hemline::head Eigen3::Eigen)
+  PUBLIC_DEPS hemline::core Eigen3::Eigen)
+
+hemline_add_module(head
+  SOURCES head/ellipsoid.cpp head/coordinates.cpp head/policy_path.cpp head/fit.cpp
+  PUBLIC_DEPS hemline::core hemline::robot hemline::policy Eigen3::Eigen)
 
 hemline_add_module(sim
   SOURCES sim/mesh_topology.cpp sim/garment.cpp sim/colliders.cpp sim/constraint_order.cpp sim/cloth.cpp
@@ -75,5 +74,5 @@ target_compile_definitions(hemline_sim PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURC
 hemline_add_module(task
   SOURCES task/held_trial.cpp task/held_study.cpp task/runner.cpp task/cap_trial.cpp
           task/spread_study.cpp task/policy_study.cpp
-  PUBLIC_DEPS hemline::core hemline::robot hemline::sim hemline::detect hemline::policy
+  PUBLIC_DEPS hemline::core hemline::robot hemline::sim hemline::detect hemline::policy hemline::head
   PRIVATE_DEPS hemline::io hemline::filter nlohmann_json::nlohmann_json)

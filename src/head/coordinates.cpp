@@ -47,15 +47,6 @@ double angle_to_elevation(const Vec3& x, const Vec3& axis, const Vec3& up, doubl
 
 }  // namespace
 
-void validate(const Ellipsoid& e) {
-  for (const auto& [name, v] : {std::pair{"a", e.a}, {"b", e.b}, {"c", e.c}})
-    require(std::isfinite(v) && v > 0, "Ellipsoid: ", name, " = ", v, " must be finite and > 0");
-  require(e.center.allFinite(), "Ellipsoid: the centre is not finite");
-  require(e.axes.allFinite() && (e.axes.transpose() * e.axes - Mat3::Identity()).norm() < 1e-9 &&
-              e.axes.determinant() > 0,
-          "Ellipsoid: axes (u, v, w) must be orthonormal and right-handed");
-}
-
 Vec3 hand_position(const Ellipsoid& e, double theta, double phi, double delta, robot::Hand hand) {
   validate(e);
   check_coordinates("hand_position", theta, phi, delta);

@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <numbers>
 
-#include "hemline/policy/head_policy.hpp"
+#include "hemline/head/policy_path.hpp"
 #include "test_util.hpp"
 
 namespace hemline::head {
@@ -97,14 +97,14 @@ TEST(FrameLimit, MinimumHandDistanceAndPullAngles) {
 TEST(HeadPolicyPath, FollowsTheSplineFromBackToFront) {
   const Ellipsoid e = tilted();
   const std::vector<double> ctrl{1.2, 0.8, 0.6, 0.7, 0.9, 1.0};
-  const auto path = policy::head_policy_path(e, ctrl, 50);
+  const auto path = head::head_policy_path(e, ctrl, 50);
   ASSERT_EQ(path.left.size(), 50u);
   EXPECT_NEAR(path.phi.front(), 1.2, 1e-12);
   EXPECT_NEAR(path.phi.back(), 1.0, 1e-12);
   EXPECT_LT((path.left.front().position - e.center).dot(e.v()), 0);  // starts at the back
   EXPECT_GT((path.right.back().position - e.center).dot(e.v()), 0);  // ends at the front
   const std::vector<double> bad{1.2, 0.8, 1.7, 1.0};
-  EXPECT_INVALID(policy::head_policy_path(e, bad), "control point 2");
+  EXPECT_INVALID(head::head_policy_path(e, bad), "control point 2");
 }
 
 TEST(HeadCoordinates, BadInputIsNamed) {

@@ -12,24 +12,10 @@
 #include <Eigen/Core>
 #include <functional>
 
+#include "hemline/head/ellipsoid.hpp"
 #include "hemline/robot/robot.hpp"
 
 namespace hemline::head {
-
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
-
-struct Ellipsoid {
-  Vec3 center = Vec3::Zero();
-  Mat3 axes = Mat3::Identity();  ///< columns u, v, w
-  double a = 0.08, b = 0.1, c = 0.1;
-  Vec3 u() const { return axes.col(0); }
-  Vec3 v() const { return axes.col(1); }
-  Vec3 w() const { return axes.col(2); }
-};
-/// @throws InvalidArgument if a, b, c are not finite and > 0, or the axes are not orthonormal and
-///   right-handed (within 1e-9), or the centre is not finite.
-void validate(const Ellipsoid& e);
 
 /// The hand frame of eqs. 6.6–6.7: position Q, orientation vector o, pull vector p (along the
 /// meridian, towards the front), n = o × p. o and p are orthonormalised by rotating them by equal
