@@ -42,6 +42,10 @@ if(PCL_FOUND)
   target_link_libraries(filter_bench PRIVATE ${PCL_FILTERS_LIBRARY} ${PCL_LIBRARIES})
 endif()
 
+add_executable(head_bench head_bench.cpp)
+target_link_libraries(head_bench PRIVATE hemline::head hemline::task hemline_bench_util)
+hemline_target_warnings(head_bench)
+
 add_executable(model_bench model_bench.cpp)
 target_link_libraries(model_bench PRIVATE hemline::model hemline_bench_util)
 hemline_target_warnings(model_bench)

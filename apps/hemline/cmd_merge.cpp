@@ -72,6 +72,7 @@ int merge_one(const std::vector<fs::path>& dirs, const fs::path& out,
   }
   require(held == nullptr, "merge: '", name, "' found in a garment directory of task held");
   if (name == "spread") return report_spread(out, m.run);
+  if (name == "head fit") return report_head(out, m.run);
   if (name == "cap") {
     const json settings = json::parse(m.record.settings);
     require(settings.contains("seed") && settings["seed"].is_number_unsigned(),

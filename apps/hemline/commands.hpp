@@ -26,6 +26,7 @@ void add_detect(CLI::App& app);
 void add_task(CLI::App& app);
 void add_policy_study(CLI::App& policy);
 void add_merge(CLI::App& app);
+void add_head(CLI::App& app);
 
 // What each study verb writes and prints from its trials once they have run; the verb and
 // `hemline merge` (its shards joined) both call it, so that a merged study's files are those of
@@ -37,6 +38,8 @@ task::HeldSummary report_held_garment(const std::string& garment, const task::St
 void report_held(const std::filesystem::path& out, const std::vector<task::HeldSummary>& s);
 /// `detect study`: DIR/{results.json, table.md}, and the table printed.
 int report_spread(const std::filesystem::path& dir, const task::StudyRun& run);
+/// `head study`: DIR/{results.json, table.md, figure_6_4.{svg,png}}, and the table printed.
+int report_head(const std::filesystem::path& dir, const task::StudyRun& run);
 /// `sim cap --episodes`: DIR/{episodes.csv, summary.json}; returns summary.json's object.
 std::string report_cap(const std::filesystem::path& dir, std::uint64_t seed, int episodes,
                        const task::StudyRun& run);

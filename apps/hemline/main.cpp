@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   hemline::cli::add_detect(app);
   hemline::cli::add_task(app);
   hemline::cli::add_merge(app);
+  hemline::cli::add_head(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

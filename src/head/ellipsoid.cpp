@@ -23,7 +23,10 @@ double root(const std::array<double, N>& r, const std::array<double, N>& z, doub
   }
   double lo = z[N - 1] - 1;
   double hi = g < 0 ? 0.0 : std::sqrt(nn) - 1;
-  double s = lo;
+  // Start at s = 0 (F(0) = g: the root for a point on the surface, close to it for the points
+  // near it that a fit sees); a first Newton step from the right of the root lands left of it,
+  // and the steps then climb monotonically.
+  double s = std::clamp(0.0, lo, hi);
   for (int it = 0; it < 256; ++it) {
     double f = -1, df = 0;
     for (int i = 0; i < N; ++i) {
@@ -39,7 +42,8 @@ double root(const std::array<double, N>& r, const std::array<double, N>& z, doub
     double next = df < 0 ? s - f / df : lo;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // Eberly's bisection step
     if (next == s || !(hi > lo)) return s;
-    if (std::abs(next - s) <= 4 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(s)))
+    if (std::abs(next - s) <=
+        4 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(s)))
       return next;
     s = next;
   }

@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -68,15 +68,18 @@ struct RangeImage {
   double s0 = 0, z1 = 0, h = 0;  // column 0 at s = s0, row 0 at z = z1 (top)
   std::vector<float> r;          // NaN = empty
   std::vector<int> point;        // index of the cell's point, −1 = empty
+  // Workspace of range_image (kept to reuse its memory).
+  std::vector<std::int32_t> cell;
+  std::vector<float> rr, sum;
+  std::vector<int> count;
   float at(int row, int col) const { return r[static_cast<std::size_t>(row) * cols + col]; }
 };
 
 // Column c lies at s = (c − centre)·h, so that s = 0 is a column's centre and mirror axes at
 // multiples of h/2 pair cells exactly. A cell's value is the mean r of its points within 1 cm of
 // the cell's largest r (the surface nearest the viewer, averaged against the sensor's noise).
-RangeImage range_image(std::span<const Vec3> pts, const Vec3& m, const Vec3& d, double radius,
-                       double zmin, double zmax, double h) {
-  RangeImage img;
+void range_image(std::span<const Vec3> pts, const Vec3& m, const Vec3& d, double radius,
+                 double zmin, double zmax, double h, RangeImage& img) {
   img.h = h;
   const int centre = static_cast<int>(std::ceil(radius / h));
   img.s0 = -centre * h;
@@ -84,35 +87,45 @@ RangeImage range_image(std::span<const Vec3> pts, const Vec3& m, const Vec3& d, 
   img.cols = 2 * centre + 1;
   img.rows = static_cast<int>(std::ceil((zmax - zmin) / h)) + 1;
   const std::size_t n = static_cast<std::size_t>(img.cols) * img.rows;
-  img.r.assign(n, std::nanf(""));
+  img.r.assign(n, -std::numeric_limits<float>::infinity());
   img.point.assign(n, -1);
-  std::vector<std::int32_t> cell(pts.size(), -1);
-  std::vector<float> rr(pts.size());
-  const Vec3 u = d.cross(Vec3::UnitZ());
+  img.cell.resize(pts.size());
+  img.rr.resize(pts.size());
+  img.sum.assign(n, 0.0F);
+  img.count.assign(n, 0);
+  const double ux = d.y(), uy = -d.x();  // u = d × z
+  const double inv = 1 / h;
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Vec3 q = pts[i] - m;
-    const int c = static_cast<int>(std::lround((q.dot(u) - img.s0) / h));
-    const int row = static_cast<int>(std::lround((img.z1 - pts[i].z()) / h));
-    if (c < 0 || c >= img.cols || row < 0 || row >= img.rows) continue;
+    const double qx = pts[i].x() - m.x(), qy = pts[i].y() - m.y();
+    const int c = static_cast<int>(std::lround((qx * ux + qy * uy - img.s0) * inv));
+    const int row = static_cast<int>(std::lround((img.z1 - pts[i].z()) * inv));
+    if (c < 0 || c >= img.cols || row < 0 || row >= img.rows) {
+      img.cell[i] = -1;
+      continue;
+    }
     const std::size_t k = static_cast<std::size_t>(row) * img.cols + c;
-    cell[i] = static_cast<std::int32_t>(k);
-    rr[i] = static_cast<float>(q.dot(d));
-    if (!(img.r[k] >= rr[i])) {
-      img.r[k] = rr[i];
+    img.cell[i] = static_cast<std::int32_t>(k);
+    img.rr[i] = static_cast<float>(qx * d.x() + qy * d.y());
+    if (img.rr[i] > img.r[k]) {
+      img.r[k] = img.rr[i];
       img.point[k] = static_cast<int>(i);
     }
   }
-  std::vector<float> sum(n, 0.0F);
-  std::vector<int> count(n, 0);
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (cell[i] < 0) continue;
-    const auto k = static_cast<std::size_t>(cell[i]);
-    if (rr[i] < img.r[k] - 0.01F) continue;
-    sum[k] += rr[i];
-    ++count[k];
+    if (img.cell[i] < 0) continue;
+    const auto k = static_cast<std::size_t>(img.cell[i]);
+    if (img.rr[i] < img.r[k] - 0.01F) continue;
+    img.sum[k] += img.rr[i];
+    ++img.count[k];
   }
   for (std::size_t k = 0; k < n; ++k)
-    if (count[k] > 0) img.r[k] = sum[k] / static_cast<float>(count[k]);
+    img.r[k] = img.count[k] > 0 ? img.sum[k] / static_cast<float>(img.count[k]) : std::nanf("");
+}
+
+RangeImage range_image(std::span<const Vec3> pts, const Vec3& m, const Vec3& d, double radius,
+                       double zmin, double zmax, double h) {
+  RangeImage img;
+  range_image(pts, m, d, radius, zmin, zmax, h, img);
   return img;
 }
 
@@ -124,14 +137,16 @@ int centre_column(const RangeImage& img) {
 double symmetry_measure(const RangeImage& img, int two_a, int band, double min_overlap) {
   double sum = 0;
   int pairs = 0, cells = 0;
+  const int a0 = (two_a + 1) / 2, b0 = two_a - a0;  // pair j: columns a0 − j and b0 + j
   for (int row = 0; row < img.rows; ++row) {
+    const float* r = img.r.data() + static_cast<std::size_t>(row) * img.cols;
     for (int j = 1; j <= band; ++j) {
-      const int l = (two_a + 1) / 2 - j, r = two_a - l;
-      const bool vl = l >= 0 && l < img.cols && !std::isnan(img.at(row, l));
-      const bool vr = r >= 0 && r < img.cols && !std::isnan(img.at(row, r));
+      const int cl = a0 - j, cr = b0 + j;
+      const bool vl = cl >= 0 && cl < img.cols && !std::isnan(r[cl]);
+      const bool vr = cr >= 0 && cr < img.cols && !std::isnan(r[cr]);
       cells += static_cast<int>(vl) + static_cast<int>(vr);
       if (vl && vr) {
-        sum += std::abs(img.at(row, l) - img.at(row, r));
+        sum += std::abs(r[cl] - r[cr]);
         ++pairs;
       }
     }
@@ -145,7 +160,8 @@ double symmetry_measure(const RangeImage& img, int two_a, int band, double min_o
 std::vector<float> detail(const std::vector<float>& img, int cols, int rows, double sigma) {
   const int R = std::max(1, static_cast<int>(std::ceil(3 * sigma)));
   std::vector<double> k(static_cast<std::size_t>(2 * R + 1));
-  for (int i = -R; i <= R; ++i) k[static_cast<std::size_t>(i + R)] = std::exp(-i * i / (2 * sigma * sigma));
+  for (int i = -R; i <= R; ++i)
+    k[static_cast<std::size_t>(i + R)] = std::exp(-i * i / (2 * sigma * sigma));
   const std::size_t n = img.size();
   std::vector<double> v(n), w(n), tv(n), tw(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -286,7 +302,8 @@ CylinderFit fit_cylinder(std::span<const Vec3> face, const Vec3& nose, double ya
   auto msd = [&](double rho) {
     double s = 0;
     for (const auto& e : q) {
-      const double dist = std::hypot(e.x() + rho, e.y()) - radius;
+      const double x = e.x() + rho;
+      const double dist = std::sqrt(x * x + e.y() * e.y()) - radius;
       s += dist * dist;
     }
     return s / static_cast<double>(q.size());
@@ -338,7 +355,8 @@ std::vector<Vec3> thinned(std::span<const Vec3> pts, int max_points) {
   std::vector<Vec3> out;
   out.reserve(static_cast<std::size_t>(max_points));
   for (int k = 0; k < max_points; ++k)
-    out.push_back(pts[static_cast<std::size_t>(k) * pts.size() / static_cast<std::size_t>(max_points)]);
+    out.push_back(
+        pts[static_cast<std::size_t>(k) * pts.size() / static_cast<std::size_t>(max_points)]);
   return out;
 }
 
@@ -359,13 +377,20 @@ bool plausible(const Ellipsoid& e, const HeadFitOptions& o, std::string& why, co
 
 std::string_view to_string(HeadFitStatus s) {
   switch (s) {
-    case HeadFitStatus::Ok: return "ok";
-    case HeadFitStatus::TooFewPoints: return "too_few_points";
-    case HeadFitStatus::SeveralBlobs: return "several_blobs";
-    case HeadFitStatus::ViewFromBelow: return "view_from_below";
-    case HeadFitStatus::NoSymmetry: return "no_symmetry";
-    case HeadFitStatus::NoFace: return "no_face";
-    case HeadFitStatus::ImplausibleSize: return "implausible_size";
+    case HeadFitStatus::Ok:
+      return "ok";
+    case HeadFitStatus::TooFewPoints:
+      return "too_few_points";
+    case HeadFitStatus::SeveralBlobs:
+      return "several_blobs";
+    case HeadFitStatus::ViewFromBelow:
+      return "view_from_below";
+    case HeadFitStatus::NoSymmetry:
+      return "no_symmetry";
+    case HeadFitStatus::NoFace:
+      return "no_face";
+    case HeadFitStatus::ImplausibleSize:
+      return "implausible_size";
   }
   return "?";
 }
@@ -387,18 +412,26 @@ void HeadFitOptions::validate() const {
   };
   require(min_points >= 10, w, ": min_points = ", min_points, " must be >= 10");
   require(max_image_points >= 10, w, ": max_image_points = ", max_image_points, " must be >= 10");
-  require(refine_step_deg >= 0 && std::isfinite(refine_step_deg), w, ": refine_step_deg = ",
-          refine_step_deg, " must be finite and >= 0");
+  require(refine_step_deg >= 0 && std::isfinite(refine_step_deg), w,
+          ": refine_step_deg = ", refine_step_deg, " must be finite and >= 0");
   require(max_second_fraction >= 0 && max_second_fraction <= 1, w,
           ": max_second_fraction = ", max_second_fraction, " must lie in [0, 1]");
   require(yaw_range_deg >= 0 && yaw_range_deg <= 180, w, ": yaw_range_deg = ", yaw_range_deg,
           " must lie in [0, 180]");
-  for (const auto& [n, v] :
-       {std::pair{"yaw_step_deg", yaw_step_deg}, {"pixel_m", pixel_m}, {"band_m", band_m},
-        {"nose_sigma_x_m", nose_sigma_x_m}, {"nose_up_m", nose_up_m}, {"nose_down_m", nose_down_m},
-        {"nose_window_m", nose_window_m}, {"detail_sigma_m", detail_sigma_m}, {"cylinder_radius_m", cylinder_radius_m},
-        {"alpha_step_deg", alpha_step_deg}, {"sigma0", sigma0}, {"huber_m", huber_m},
-        {"min_a_m", min_a_m}, {"min_b_m", min_b_m}})
+  for (const auto& [n, v] : {std::pair{"yaw_step_deg", yaw_step_deg},
+                             {"pixel_m", pixel_m},
+                             {"band_m", band_m},
+                             {"nose_sigma_x_m", nose_sigma_x_m},
+                             {"nose_up_m", nose_up_m},
+                             {"nose_down_m", nose_down_m},
+                             {"nose_window_m", nose_window_m},
+                             {"detail_sigma_m", detail_sigma_m},
+                             {"cylinder_radius_m", cylinder_radius_m},
+                             {"alpha_step_deg", alpha_step_deg},
+                             {"sigma0", sigma0},
+                             {"huber_m", huber_m},
+                             {"min_a_m", min_a_m},
+                             {"min_b_m", min_b_m}})
     positive(n, v);
   require(max_shift_m >= 0 && std::isfinite(max_shift_m), w, ": max_shift_m = ", max_shift_m,
           " must be finite and >= 0");
@@ -420,8 +453,7 @@ void HeadFitOptions::validate() const {
           " must be finite and > min_b_m");
 }
 
-HeadRegion head_region(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box,
-                       double link_m) {
+HeadRegion head_region(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, double link_m) {
   require(cloud.is_organized(), "head_region: the cloud must be organized (width x height)");
   require(!box.isEmpty() && box.min().allFinite() && box.max().allFinite(),
           "head_region: the box is empty or not finite");
@@ -566,8 +598,7 @@ Refinement refine_thesis(std::span<const Vec3> upper, const Ellipsoid& e0, const
   return {thesis_ellipsoid(e0, pivot, scale.cwiseProduct(run.best.head<4>())), run.rmsd, run.stop};
 }
 
-Refinement refine_full(std::span<const Vec3> points, const Ellipsoid& e0,
-                       const HeadFitOptions& o) {
+Refinement refine_full(std::span<const Vec3> points, const Ellipsoid& e0, const HeadFitOptions& o) {
   check_refinement("refine_full", points, e0, o);
   const std::vector<Vec3> sample = thinned(points, o.max_points);
   Eigen::VectorXd sc(9), y0(9), lo(9), hi(9);
@@ -584,8 +615,7 @@ Refinement refine_full(std::span<const Vec3> points, const Ellipsoid& e0,
   return {full_ellipsoid(e0, sc.cwiseProduct(run.best)), run.rmsd, run.stop};
 }
 
-std::vector<SymmetryCandidate> symmetry_candidates(std::span<const Vec3> pts,
-                                                   const Vec3& viewpoint,
+std::vector<SymmetryCandidate> symmetry_candidates(std::span<const Vec3> pts, const Vec3& viewpoint,
                                                    const HeadFitOptions& o) {
   o.validate();
   require(viewpoint.allFinite(), "symmetry_candidates: the viewpoint is not finite");
@@ -601,9 +631,9 @@ std::vector<SymmetryCandidate> symmetry_candidates(std::span<const Vec3> pts,
   std::vector<double> S(static_cast<std::size_t>(nyaw) * nshift, kInf);
   auto yaw_at = [&](int k) { return yaw_view + (k - steps) * o.yaw_step_deg * kPi / 180; };
   const std::vector<Vec3> sample = thinned(pts, o.max_image_points);
+  RangeImage img;
   for (int k = 0; k < nyaw; ++k) {
-    const RangeImage img =
-        range_image(sample, m, horizontal(yaw_at(k)), ext.radius, ext.zmin, ext.zmax, o.pixel_m);
+    range_image(sample, m, horizontal(yaw_at(k)), ext.radius, ext.zmin, ext.zmax, o.pixel_m, img);
     const int centre = centre_column(img);
     for (int s = -shift; s <= shift; ++s)
       S[static_cast<std::size_t>(k) * nshift + s + shift] =
@@ -631,7 +661,8 @@ std::vector<SymmetryCandidate> symmetry_candidates(std::span<const Vec3> pts,
     }
   std::sort(out.begin(), out.end(),
             [](const auto& x, const auto& y) { return x.measure_m < y.measure_m; });
-  if (static_cast<int>(out.size()) > o.candidates) out.resize(static_cast<std::size_t>(o.candidates));
+  if (static_cast<int>(out.size()) > o.candidates)
+    out.resize(static_cast<std::size_t>(o.candidates));
   return out;
 }
 
@@ -644,14 +675,15 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
   f.points = static_cast<int>(pts.size());
   if (f.points < o.min_points)
     return refuse(f, HeadFitStatus::TooFewPoints,
-                str(f.points, " head points; the fit needs at least ", o.min_points));
+                  str(f.points, " head points; the fit needs at least ", o.min_points));
   const Extent ext = extent(pts);
   const Vec3& m = ext.centroid;
   const double zmin = ext.zmin, zmax = ext.zmax, radius = ext.radius;
   if (viewpoint.z() <= m.z())
-    return refuse(f, HeadFitStatus::ViewFromBelow,
-                str("the camera (z = ", viewpoint.z(), " m) is not above the points' centroid (z = ",
-                    m.z(), " m): the top of the head is not seen"));
+    return refuse(
+        f, HeadFitStatus::ViewFromBelow,
+        str("the camera (z = ", viewpoint.z(), " m) is not above the points' centroid (z = ", m.z(),
+            " m): the top of the head is not seen"));
 
   // 2. Symmetry over (γ, a).
   auto t0 = std::chrono::steady_clock::now();
@@ -726,7 +758,7 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
   }
   if (face.size() < 20)
     return refuse(f, HeadFitStatus::NoFace,
-                str("only ", face.size(), " points around the nose tip for the tilt's cylinder"));
+                  str("only ", face.size(), " points around the nose tip for the tilt's cylinder"));
   face = thinned(face, o.max_points);
   CylinderFit cyl;
   const int na = static_cast<int>(std::floor(o.alpha_range_deg / o.alpha_step_deg));
@@ -737,7 +769,8 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
   }
   {  // refine between the neighbouring steps
     const double step = o.alpha_step_deg * kPi / 180;
-    const double lo = std::max(cyl.alpha - step, -na * step), hi = std::min(cyl.alpha + step, na * step);
+    const double lo = std::max(cyl.alpha - step, -na * step),
+                 hi = std::min(cyl.alpha + step, na * step);
     if (hi > lo) {
       const double a = golden(
           [&](double al) { return fit_cylinder(face, f.nose, f.yaw, o.cylinder_radius_m, al).msd; },
@@ -762,7 +795,7 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
   }
   if (heights.size() < 50)
     return refuse(f, HeadFitStatus::TooFewPoints,
-                str(heights.size(), " points above the nose tip; the proportions need 50"));
+                  str(heights.size(), " points above the nose tip; the proportions need 50"));
   const double d_vert = quantile(heights, o.percentile);
   e0.b = e0.c = 0.75 * d_vert;
   e0.a = quantile(widths, o.percentile);
@@ -777,7 +810,7 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
   f.upper_points = static_cast<int>(upper.size());
   if (f.upper_points < 100)
     return refuse(f, HeadFitStatus::TooFewPoints,
-                str(f.upper_points, " upper-head points; the fit needs at least 100"));
+                  str(f.upper_points, " upper-head points; the fit needs at least 100"));
   Refinement r = refine_thesis(upper, e0, f.nose, o);
   if (o.full && o.full_generations > 0) {
     const Refinement r9 = refine_full(upper, r.ellipsoid, o);
@@ -810,10 +843,11 @@ HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, co
       !region.points.empty()) {
     HeadFit f;
     f.points = static_cast<int>(region.points.size());
-    return refuse(f, HeadFitStatus::SeveralBlobs,
-                str("the region holds ", region.regions, " connected regions; the second largest (",
-                    region.second, " points) is more than ", options.max_second_fraction,
-                    " of the largest (", region.points.size(), ")"));
+    return refuse(
+        f, HeadFitStatus::SeveralBlobs,
+        str("the region holds ", region.regions, " connected regions; the second largest (",
+            region.second, " points) is more than ", options.max_second_fraction,
+            " of the largest (", region.points.size(), ")"));
   }
   return fit_head(region.points, viewpoint, options);
 }

@@ -18,6 +18,7 @@
 #include "hemline/core/error.hpp"
 #include "hemline/core/image.hpp"
 #include "hemline/detect/fields.hpp"
+#include "hemline/head/fit.hpp"
 #include "hemline/sim/garment.hpp"
 
 namespace hemline::task::fields {
@@ -38,6 +39,9 @@ inline void parse_enum(const std::string& s, detect::OpeningEnd& e) {
 }
 inline void parse_enum(const std::string& s, detect::EdgeHeight& e) {
   e = detect::parse_edge_height(s);
+}
+inline void parse_enum(const std::string& s, head::HeadLoss& e) {
+  e = head::parse_head_loss(s);
 }
 
 // Every overload declared before the definitions, so that each finds the others.
@@ -64,6 +68,7 @@ json to_value(const T& x) {
     return o;
   } else if constexpr (std::is_enum_v<T>) {
     using hemline::detect::to_string;
+    using hemline::head::to_string;
     using hemline::sim::to_string;
     return json(std::string(to_string(x)));
   } else if constexpr (std::is_same_v<T, PixelBox>) {

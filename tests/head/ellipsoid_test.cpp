@@ -62,8 +62,8 @@ void expect_optimal(const Vec3& half, const Vec3& y, const ClosestPoint& c) {
 TEST(PointEllipsoidDistance, AgreesWithDenseSampling) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> U(-0.25, 0.25);
-  for (const Vec3& half :
-       {Vec3(0.075, 0.1, 0.1), Vec3(0.12, 0.05, 0.08), Vec3(0.1, 0.1, 0.1), Vec3(0.03, 0.09, 0.2)}) {
+  for (const Vec3& half : {Vec3(0.075, 0.1, 0.1), Vec3(0.12, 0.05, 0.08), Vec3(0.1, 0.1, 0.1),
+                           Vec3(0.03, 0.09, 0.2)}) {
     for (int k = 0; k < 12; ++k) {
       const Vec3 y(U(rng), U(rng), U(rng));
       const ClosestPoint c = closest_point_local(half, y);

@@ -25,7 +25,8 @@ Mat3 upright(double yaw) {
 // Nearest positive ray parameter of o + t r on an ellipsoid (inf: none).
 double hit(const Ellipsoid& e, const Vec3& o, const Vec3& r) {
   const Vec3 half(e.a, e.b, e.c);
-  const Vec3 lo = to_local(e, o).cwiseQuotient(half), lr = (e.axes.transpose() * r).cwiseQuotient(half);
+  const Vec3 lo = to_local(e, o).cwiseQuotient(half),
+             lr = (e.axes.transpose() * r).cwiseQuotient(half);
   const double A = lr.squaredNorm(), B = 2 * lo.dot(lr), C = lo.squaredNorm() - 1;
   const double disc = B * B - 4 * A * C;
   if (disc < 0) return std::numeric_limits<double>::infinity();
@@ -51,8 +52,8 @@ Synthetic synthetic_head(double yaw, bool with_nose, double noise = 0.0, std::ui
   s.nose.a = 0.011;
   s.nose.b = 0.02;
   s.nose.c = 0.03;  // the bridge runs up towards the forehead
-  s.nose.center = s.head.center + (0.94 * s.head.b - 0.004) * s.head.v() -
-                  (s.head.c / 3 - 0.008) * s.head.w();
+  s.nose.center =
+      s.head.center + (0.94 * s.head.b - 0.004) * s.head.v() - (s.head.c / 3 - 0.008) * s.head.w();
   s.tip = s.nose.center + s.nose.b * s.nose.v();
   s.camera = s.head.center + 0.9 * Vec3(std::cos(45 * kDeg), 0, std::sin(45 * kDeg));
   const Vec3 f = (s.head.center - s.camera).normalized();
@@ -78,13 +79,15 @@ TEST(SymmetryCandidates, FindTheMirrorPlaneOfAMirroredSet) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> U(-1, 1);
   std::vector<Eigen::Vector3d> bumps;  // (|s|, t, height)
-  for (int k = 0; k < 12; ++k) bumps.emplace_back(0.06 * std::abs(U(rng)), 0.08 * U(rng), 0.02 * U(rng));
+  for (int k = 0; k < 12; ++k)
+    bumps.emplace_back(0.06 * std::abs(U(rng)), 0.08 * U(rng), 0.02 * U(rng));
   std::vector<Vec3> pts;
   for (double s = -0.08; s <= 0.08; s += 0.002)
     for (double t = -0.1; t <= 0.1; t += 0.002) {
       double r = -8 * (s * s + 0.3 * t * t);
       for (const auto& b : bumps)
-        r += b.z() * std::exp(-(std::pow(std::abs(s) - b.x(), 2) + std::pow(t - b.y(), 2)) / 0.0004);
+        r +=
+            b.z() * std::exp(-(std::pow(std::abs(s) - b.x(), 2) + std::pow(t - b.y(), 2)) / 0.0004);
       pts.push_back(c0 + s * R.col(0) + r * R.col(1) + t * R.col(2));
     }
   const Vec3 camera = c0 + Vec3(0.7, 0.0, 0.7);
@@ -112,8 +115,8 @@ TEST(RefineThesis, RecoversAnEllipsoidFromExactUpperPoints) {
     for (int j = 0; j < 80; ++j) {
       const double t = 0.5 * kPi * i / 40, p = 2 * kPi * j / 80;  // upper half, w > 0
       pts.push_back(truth.center + truth.axes * Vec3(truth.a * std::sin(t) * std::cos(p),
-                                                      truth.b * std::sin(t) * std::sin(p),
-                                                      truth.c * std::cos(t)));
+                                                     truth.b * std::sin(t) * std::sin(p),
+                                                     truth.c * std::cos(t)));
     }
   const Vec3 pivot = truth.center + truth.b * truth.v();
   // The initial ellipsoid: a 1 cm off, turned 4° about the pivot's vertical, moved 8 mm, 6 mm.
@@ -149,8 +152,8 @@ TEST(RefineFull, RecoversAllNineParametersFromTheWholeSurface) {
     for (int j = 0; j < 60; ++j) {
       const double t = kPi * i / 30, p = 2 * kPi * j / 60;
       pts.push_back(truth.center + truth.axes * Vec3(truth.a * std::sin(t) * std::cos(p),
-                                                      truth.b * std::sin(t) * std::sin(p),
-                                                      truth.c * std::cos(t)));
+                                                     truth.b * std::sin(t) * std::sin(p),
+                                                     truth.c * std::cos(t)));
     }
   Ellipsoid e0 = truth;
   e0.center += Vec3(0.006, -0.004, 0.005);
@@ -216,7 +219,8 @@ TEST(HeadRegion, TakesTheLargestConnectedRegionInTheBox) {
   // Region A: 8 × 10 pixels, 5 mm apart; region B: 4 × 10, 1 m away; C outside the box.
   for (int v = 0; v < 10; ++v) {
     for (int u = 0; u < 8; ++u) cloud.xyz(u, v) = Eigen::Vector3f(0.005f * u, 0.005f * v, 0.2f);
-    for (int u = 10; u < 14; ++u) cloud.xyz(u, v) = Eigen::Vector3f(1.0f + 0.005f * u, 0.005f * v, 0.2f);
+    for (int u = 10; u < 14; ++u)
+      cloud.xyz(u, v) = Eigen::Vector3f(1.0f + 0.005f * u, 0.005f * v, 0.2f);
     for (int u = 16; u < 20; ++u) cloud.xyz(u, v) = Eigen::Vector3f(0.005f * u, 0.005f * v, 5.0f);
   }
   const Eigen::AlignedBox3d box(Vec3(-0.1, -0.1, 0), Vec3(2, 2, 1));

@@ -12,9 +12,10 @@
 //   F(s) = Σᵢ (rᵢ zᵢ / (s + rᵢ))² − 1,
 // a convex decreasing function there; points on a coordinate plane reduce to the ellipse problem
 // in the other two coordinates (or have a closed-form answer where that plane's ellipse is not
-// reached), exactly as in Eberly's text. hemline finds the root with Newton steps from the
-// bracket's lower end (monotone for a convex decreasing F, so they never leave the bracket) and
-// falls back to Eberly's bisection if a step fails to shrink the bracket; both stop at the
+// reached), exactly as in Eberly's text. hemline finds the root with Newton steps from s = 0
+// (the root for a point on the surface; for a convex decreasing F, steps from left of the root
+// climb monotonically to it, and a first step from its right lands left of it), keeping Eberly's
+// bracket and taking his bisection step whenever a Newton step would leave it; both stop at the
 // floating-point root.
 #pragma once
 

@@ -53,6 +53,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "hemline/core/cloud.hpp"
@@ -75,11 +76,11 @@ std::string_view to_string(HeadFitStatus s);
 
 /// The head's points (step 1).
 struct HeadRegion {
-  std::vector<Vec3> points;       ///< of the largest connected region (world frame)
-  std::vector<int> pixels;        ///< their indices in the cloud
-  int in_box = 0;                 ///< valid points inside the box
-  int regions = 0;                ///< connected regions inside the box
-  int second = 0;                 ///< points of the second largest region (0: none)
+  std::vector<Vec3> points;  ///< of the largest connected region (world frame)
+  std::vector<int> pixels;   ///< their indices in the cloud
+  int in_box = 0;            ///< valid points inside the box
+  int regions = 0;           ///< connected regions inside the box
+  int second = 0;            ///< points of the second largest region (0: none)
 };
 /// @throws InvalidArgument if the cloud is not organized, the box is empty or not finite, or
 ///   link_m ≤ 0.
@@ -92,11 +93,11 @@ std::string_view to_string(HeadLoss l);
 HeadLoss parse_head_loss(std::string_view name);
 
 struct HeadFitOptions {
-  int min_points = 300;             ///< head points needed (and 100 upper-head points)
+  int min_points = 300;              ///< head points needed (and 100 upper-head points)
   double max_second_fraction = 0.3;  ///< head_region: a second region above this share → blobs
   // 2. symmetry
   double yaw_range_deg = 45, yaw_step_deg = 1;
-  double pixel_m = 0.004, band_m = 0.05, max_shift_m = 0.04, min_overlap = 0.5;
+  double pixel_m = 0.004, band_m = 0.05, max_shift_m = 0.03, min_overlap = 0.5;
   int candidates = 8;
   int max_image_points = 6000;  ///< the range images' points, evenly thinned to at most this
   /// > 0: the chosen plane's yaw refined in these steps within ± yaw_step_deg (and its shift in
@@ -126,14 +127,54 @@ struct HeadFitOptions {
   void validate() const;
 };
 
+/// The options by name, for settings records and overrides (as detect/fields.hpp).
+template <class O, class V>
+requires std::is_same_v<std::remove_const_t<O>, HeadFitOptions>
+void visit_fields(O& o, V&& v) {
+  v("min_points", o.min_points);
+  v("max_second_fraction", o.max_second_fraction);
+  v("yaw_range_deg", o.yaw_range_deg);
+  v("yaw_step_deg", o.yaw_step_deg);
+  v("pixel_m", o.pixel_m);
+  v("band_m", o.band_m);
+  v("max_shift_m", o.max_shift_m);
+  v("min_overlap", o.min_overlap);
+  v("candidates", o.candidates);
+  v("max_image_points", o.max_image_points);
+  v("refine_step_deg", o.refine_step_deg);
+  v("nose_sigma_x_m", o.nose_sigma_x_m);
+  v("nose_up_m", o.nose_up_m);
+  v("nose_down_m", o.nose_down_m);
+  v("nose_window_m", o.nose_window_m);
+  v("detail_sigma_m", o.detail_sigma_m);
+  v("min_ncc", o.min_ncc);
+  v("cylinder_radius_m", o.cylinder_radius_m);
+  v("alpha_range_deg", o.alpha_range_deg);
+  v("alpha_step_deg", o.alpha_step_deg);
+  v("percentile", o.percentile);
+  v("generations", o.generations);
+  v("population", o.population);
+  v("sigma0", o.sigma0);
+  v("seed", o.seed);
+  v("max_points", o.max_points);
+  v("loss", o.loss);
+  v("huber_m", o.huber_m);
+  v("full", o.full);
+  v("full_generations", o.full_generations);
+  v("min_a_m", o.min_a_m);
+  v("max_a_m", o.max_a_m);
+  v("min_b_m", o.min_b_m);
+  v("max_b_m", o.max_b_m);
+}
+
 struct HeadFit {
   HeadFitStatus status = HeadFitStatus::TooFewPoints;
-  std::string reason;  ///< what went wrong, with the numbers (empty when Ok)
+  std::string reason;   ///< what went wrong, with the numbers (empty when Ok)
   Ellipsoid ellipsoid;  ///< the fit (valid when Ok)
   Ellipsoid initial;    ///< from the heuristics (steps 2–5), when they were reached
   Vec3 nose = Vec3::Constant(std::nan(""));  ///< P_nose
-  double yaw = 0;    ///< γ of the symmetry plane (rad, world z; the face looks along d(γ))
-  double alpha = 0;  ///< α (rad)
+  double yaw = 0;         ///< γ of the symmetry plane (rad, world z; the face looks along d(γ))
+  double alpha = 0;       ///< α (rad)
   double symmetry_m = 0;  ///< the chosen plane's symmetry measure
   double ncc = 0;         ///< its nose match
   int points = 0, upper_points = 0;
@@ -156,8 +197,8 @@ HeadFit fit_head(std::span<const Vec3> points, const Vec3& viewpoint,
 
 /// The whole thesis method on a cloud: head_region(cloud, box) then fit_head (a region with a
 /// second region larger than max_second_fraction of the head's is SeveralBlobs).
-HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box,
-                 const Vec3& viewpoint, const HeadFitOptions& options = {});
+HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, const Vec3& viewpoint,
+                 const HeadFitOptions& options = {});
 
 /// Step 2 alone: the `candidates` lowest local minima of the symmetry measure, lowest first.
 struct SymmetryCandidate {
