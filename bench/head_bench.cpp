@@ -77,7 +77,8 @@ Ellipsoid generic_lm_fit(const std::vector<Vec3>& pts) {
   Eigen::VectorXd x(9);
   x.head<3>() = m;
   x.segment<3>(3) = aa.angle() * aa.axis();
-  for (int k = 0; k < 3; ++k) x[6 + k] = std::log(std::sqrt(3 * std::max(es.eigenvalues()[k], 1e-8)));
+  for (int k = 0; k < 3; ++k)
+    x[6 + k] = std::log(std::sqrt(3 * std::max(es.eigenvalues()[k], 1e-8)));
   Residuals r{&pts};
   Eigen::NumericalDiff<Residuals> nd(r);
   Eigen::LevenbergMarquardt<Eigen::NumericalDiff<Residuals>> lm(nd);
@@ -145,7 +146,8 @@ int main(int argc, char** argv) {
         "%.2f; mesh upper: hemline %.2f, eigen_lm %.2f; eigen_lm a b c = %.0f %.0f %.0f\n",
         names[k].c_str(), 1000 * hemline::head::rmsd(upper, f.ellipsoid),
         1000 * hemline::head::rmsd(upper, g), 1000 * hemline::head::rmsd(v.points, f.ellipsoid),
-        1000 * hemline::head::rmsd(v.points, g), 1000 * hemline::head::rmsd(mesh_upper, f.ellipsoid),
+        1000 * hemline::head::rmsd(v.points, g),
+        1000 * hemline::head::rmsd(mesh_upper, f.ellipsoid),
         1000 * hemline::head::rmsd(mesh_upper, g), 1000 * g.a, 1000 * g.b, 1000 * g.c);
     std::printf("  %-18s split: symmetry %.1f, nose %.1f, tilt %.1f, CMA-ES %.1f ms\n", "",
                 f.symmetry_ms, f.nose_ms, f.alpha_ms, f.cmaes_ms);

@@ -3,9 +3,9 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
-pybind11_add_module(_hemline bindings.cpp bind_policy.cpp bind_sim.cpp bind_detect.cpp)
+pybind11_add_module(_hemline bindings.cpp bind_policy.cpp bind_sim.cpp bind_detect.cpp bind_head.cpp)
 target_link_libraries(_hemline PRIVATE hemline::io hemline::filter hemline::model hemline::policy hemline::sim
-                                       hemline::detect hemline::task)
+                                       hemline::detect hemline::head hemline::task)
 target_compile_definitions(_hemline PRIVATE HEMLINE_VERSION="${PROJECT_VERSION}")
 hemline_target_warnings(_hemline)
 

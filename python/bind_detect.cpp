@@ -24,8 +24,6 @@
 
 using namespace hemline;
 
-namespace {
-
 std::vector<Eigen::Vector3d> points_from(
     py::array_t<double, py::array::c_style | py::array::forcecast> a, const char* what) {
   require(a.ndim() == 2 && a.shape(1) == 3, what, ": expected an N x 3 array, got ndim ", a.ndim());
@@ -34,6 +32,12 @@ std::vector<Eigen::Vector3d> points_from(
   return p;
 }
 
+py::object json_of(const std::string& s) {
+  return py::module_::import("json").attr("loads")(s);
+}
+
+namespace {
+
 // A list of N x 3 arrays (e.g. several frames' detected loops).
 std::vector<std::vector<Eigen::Vector3d>> loops_from(
     const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& loops,
@@ -41,10 +45,6 @@ std::vector<std::vector<Eigen::Vector3d>> loops_from(
   std::vector<std::vector<Eigen::Vector3d>> l;
   for (const auto& a : loops) l.push_back(points_from(a, what));
   return l;
-}
-
-py::object json_of(const std::string& s) {
-  return py::module_::import("json").attr("loads")(s);
 }
 
 detect::Polygon2 polygon_from(py::array_t<double, py::array::c_style | py::array::forcecast> a,

@@ -33,6 +33,7 @@ using namespace hemline;
 void bind_policy(py::module_& m);  // bind_policy.cpp
 void bind_sim(py::module_& m);     // bind_sim.cpp
 void bind_detect(py::module_& m);  // bind_detect.cpp
+void bind_head(py::module_& m);    // bind_head.cpp
 
 namespace {
 
@@ -470,6 +471,7 @@ PYBIND11_MODULE(_hemline, m) {
   bind_policy(m);
   bind_sim(m);
   bind_detect(m);
+  bind_head(m);
 
   // ---- OrganizedCloud ----
   py::class_<OrganizedCloud>(

@@ -5,8 +5,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <Eigen/Core>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "hemline/core/error.hpp"
 #include "hemline/core/mesh.hpp"
@@ -41,6 +43,13 @@ py::array_t<T, py::array::c_style> int_array(const py::handle& obj, const char* 
   return py::array_t<T, py::array::c_style>::ensure(
       py::module_::import("numpy").attr("ascontiguousarray")(a, py::dtype::of<T>()));
 }
+
+/// The rows of an N x 3 array as points. @throws hemline::InvalidArgument naming `what` for
+/// another shape.
+std::vector<Eigen::Vector3d> points_from(
+    py::array_t<double, py::array::c_style | py::array::forcecast> a, const char* what);
+/// A JSON text as Python objects (json.loads).
+py::object json_of(const std::string& s);
 
 /// {"vertices": float64 N x 3, "triangles": int32 M x 3} (copies).
 py::dict mesh_dict(const hemline::TriangleMesh& m);

@@ -29,8 +29,12 @@ json fit_json(const head::HeadFit& f) {
     return v.allFinite() ? json{v.x(), v.y(), v.z()} : json(nullptr);
   };
   auto ell = [&](const head::Ellipsoid& e) {
-    return json{{"center_m", vec(e.center)}, {"u", vec(e.u())}, {"v", vec(e.v())},
-                {"w", vec(e.w())},           {"a_m", e.a},        {"b_m", e.b},
+    return json{{"center_m", vec(e.center)},
+                {"u", vec(e.u())},
+                {"v", vec(e.v())},
+                {"w", vec(e.w())},
+                {"a_m", e.a},
+                {"b_m", e.b},
                 {"c_m", e.c}};
   };
   json j{{"status", std::string(head::to_string(f.status))},
@@ -96,8 +100,8 @@ void write_fit_figure(const fs::path& stem, const std::vector<Eigen::Vector3d>& 
   };
   auto dot = [&](const Eigen::Vector2d& q, double r, const std::string& colour, bool filled) {
     svg << "<circle cx=\"" << q.x() << "\" cy=\"" << q.y() << "\" r=\"" << r << "\" "
-        << (filled ? "fill=\"" + colour + "\"" : "fill=\"none\" stroke=\"" + colour +
-                                                    "\" stroke-width=\"2\"")
+        << (filled ? "fill=\"" + colour + "\""
+                   : "fill=\"none\" stroke=\"" + colour + "\" stroke-width=\"2\"")
         << "/>\n";
     cv::circle(img, P(q), std::max(1, static_cast<int>(std::lround(r))), bgr(colour),
                filled ? -1 : 2, cv::LINE_AA);
@@ -155,7 +159,8 @@ void write_fit_figure(const fs::path& stem, const std::vector<Eigen::Vector3d>& 
     }
   }
   const double ly = size + 55;
-  text(10, ly, "dark: upper-head points (fitted), light: other head points; black: ellipsoid outline;",
+  text(10, ly,
+       "dark: upper-head points (fitted), light: other head points; black: ellipsoid outline;",
        "#000000");
   text(10, ly + 16,
        std::string("axes u (a) red, v (b) green, w (c) blue; magenta o: nose tip found") +
@@ -179,6 +184,8 @@ void add_fit_flags(CLI::App* cmd, head::HeadFitOptions& o, std::string& loss) {
   cmd->add_option("--generations", o.generations,
                   "Active-CMA-ES generations (thesis: 30; default 30)");
   cmd->add_option("--seed", o.seed, "CMA-ES seed (default 1)");
+  cmd->add_flag("--fit-bc", o.fit_bc,
+                "Optimise b = c too (beyond the thesis, which keeps the proportion heuristic's)");
   cmd->add_flag("--full", o.full,
                 "Then fit all nine parameters (for clouds that cover the back of the head)");
   cmd->add_option("--loss", loss, "squared (thesis, default) or huber");
@@ -250,7 +257,8 @@ void add_head(CLI::App& app) {
   // head fit
   {
     auto* cmd = headcmd->add_subcommand(
-        "fit", "Fit the head ellipsoid to one frame of a recorded sequence (JSON + Fig. 6.3 views)");
+        "fit",
+        "Fit the head ellipsoid to one frame of a recorded sequence (JSON + Fig. 6.3 views)");
     struct Opts {
       std::string input, out = "out/head-fit", loss = "squared";
       int frame = 0;
@@ -284,18 +292,19 @@ void add_head(CLI::App& app) {
       json j = fit_json(f);
       j["input"] = o->input;
       j["frame"] = o->frame;
-      j["region"] = {{"in_box", region.in_box}, {"regions", region.regions}, {"second", region.second}};
+      j["region"] = {
+          {"in_box", region.in_box}, {"regions", region.regions}, {"second", region.second}};
       io::write_file_atomic(dir / "fit.json", j.dump(1));
       write_fit_figure(dir / "fit", region.points, f, nullptr);
       if (f.ok())
-        std::cout << "ellipsoid: a = " << 1000 * f.ellipsoid.a << " mm, b = c = "
-                  << 1000 * f.ellipsoid.b << " mm, alpha = " << f.alpha * 180 / kPi
-                  << " deg, RMSD " << 1000 * f.rmsd_m << " mm over " << f.upper_points
-                  << " upper-head points";
+        std::cout << "ellipsoid: a = " << 1000 * f.ellipsoid.a
+                  << " mm, b = c = " << 1000 * f.ellipsoid.b
+                  << " mm, alpha = " << f.alpha * 180 / kPi << " deg, RMSD " << 1000 * f.rmsd_m
+                  << " mm over " << f.upper_points << " upper-head points";
       else
         std::cout << "no ellipsoid (" << head::to_string(f.status) << "): " << f.reason;
-      std::cout << "; wrote " << (dir / "fit.json").string() << ", " << (dir / "fit.{svg,png}").string()
-                << "\n";
+      std::cout << "; wrote " << (dir / "fit.json").string() << ", "
+                << (dir / "fit.{svg,png}").string() << "\n";
       require(f.ok(), "head fit: ", head::to_string(f.status));
     });
   }
@@ -317,6 +326,9 @@ void add_head(CLI::App& app) {
     cmd->add_option("--first-seed", o->study.first_seed,
                     "Seed of the first placement (default 10001: test seeds; 1-150 are for "
                     "choosing settings)");
+    cmd->add_option("--data", o->study.shared_data,
+                    "The shared data folder holding the head scans (default $HEMLINE_SHARED_DATA, "
+                    "else ../shared/data beside the source tree)");
     cmd->add_option("--figures", o->figures,
                     "Fig. 6.3 views of the first N placements of each head (default 1; 0 = none)");
     cmd->add_flag("--resume", o->study.run.resume,
@@ -326,6 +338,7 @@ void add_head(CLI::App& app) {
     add_fit_flags(cmd, o->study.fit, o->loss);
     cmd->callback([o] {
       task::HeadStudyOptions so = o->study;
+      if (so.shared_data.empty()) so.shared_data = shared_data_dir();
       so.fit.loss = head::parse_head_loss(o->loss);
       if (!o->shard.empty()) so.run.shard = task::Shard::parse(o->shard);
       const fs::path dir = o->out;

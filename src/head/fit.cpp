@@ -328,12 +328,14 @@ double mean_loss(std::span<const Vec3> pts, const Ellipsoid& e, const HeadFitOpt
 }
 
 // Step 6's ellipsoid from x = (a, γ', C_v, C_w).
-Ellipsoid thesis_ellipsoid(const Ellipsoid& e0, const Vec3& nose, const Eigen::Vector4d& x) {
+// Step 6's ellipsoid from x = (a, γ', C_v, C_w[, b = c]).
+Ellipsoid thesis_ellipsoid(const Ellipsoid& e0, const Vec3& nose, const Eigen::VectorXd& x) {
   const Eigen::AngleAxisd turn(x[1], e0.w());
   Ellipsoid e = e0;
   e.axes = turn.toRotationMatrix() * e0.axes;
   e.center = nose + turn * (e0.center - nose) + x[2] * e.v() + x[3] * e.w();
   e.a = x[0];
+  if (x.size() > 4) e.b = e.c = x[4];
   return e;
 }
 
@@ -584,18 +586,25 @@ Refinement refine_thesis(std::span<const Vec3> upper, const Ellipsoid& e0, const
   check_refinement("refine_thesis", upper, e0, o);
   require(pivot.allFinite(), "refine_thesis: the pivot is not finite");
   const std::vector<Vec3> sample = thinned(upper, o.max_points);
-  const Eigen::Vector4d scale(0.01, 0.05, 0.01, 0.01);
-  const Eigen::Vector4d y0(e0.a / scale[0], 0, 0, 0);
-  const Eigen::Vector4d lo(0.5 * e0.a / scale[0], -0.35 / scale[1], -0.05 / scale[2],
-                           -0.05 / scale[3]);
-  const Eigen::Vector4d hi(1.5 * e0.a / scale[0], 0.35 / scale[1], 0.05 / scale[2],
-                           0.05 / scale[3]);
+  const int n = o.fit_bc ? 5 : 4;
+  Eigen::VectorXd scale(n), y0(n), lo(n), hi(n);
+  scale.head<4>() << 0.01, 0.05, 0.01, 0.01;
+  y0.head<4>() << e0.a, 0, 0, 0;
+  lo.head<4>() << 0.5 * e0.a, -0.35, -0.05, -0.05;
+  hi.head<4>() << 1.5 * e0.a, 0.35, 0.05, 0.05;
+  if (o.fit_bc) {
+    scale[4] = 0.01;
+    y0[4] = e0.b;
+    lo[4] = 0.7 * e0.b;
+    hi[4] = 1.3 * e0.b;
+  }
   const Run run = run_cmaes(
       [&](const Eigen::VectorXd& y) {
-        return mean_loss(sample, thesis_ellipsoid(e0, pivot, scale.cwiseProduct(y.head<4>())), o);
+        return mean_loss(sample, thesis_ellipsoid(e0, pivot, scale.cwiseProduct(y)), o);
       },
-      y0, lo, hi, o.population, o.generations, o.sigma0, o.seed);
-  return {thesis_ellipsoid(e0, pivot, scale.cwiseProduct(run.best.head<4>())), run.rmsd, run.stop};
+      y0.cwiseQuotient(scale), lo.cwiseQuotient(scale), hi.cwiseQuotient(scale), o.population,
+      o.generations, o.sigma0, o.seed);
+  return {thesis_ellipsoid(e0, pivot, scale.cwiseProduct(run.best)), run.rmsd, run.stop};
 }
 
 Refinement refine_full(std::span<const Vec3> points, const Ellipsoid& e0, const HeadFitOptions& o) {

@@ -56,6 +56,16 @@ Eigen::Matrix3d yaw(double deg) {
   return Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
+// A mesh file's signed axis ("+x", "-y", …) as a unit vector.
+Eigen::Vector3d signed_axis(const std::string& text, const std::string& where) {
+  require(
+      text.size() == 2 && (text[0] == '+' || text[0] == '-') && text[1] >= 'x' && text[1] <= 'z',
+      where, " '", text, "' must be one of +x, -x, +y, -y, +z, -z");
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  a[text[1] - 'x'] = text[0] == '+' ? 1.0 : -1.0;
+  return a;
+}
+
 // A basket: bottom and four walls (outer size, wall thickness), open at the top.
 std::vector<Shape> basket(const Eigen::Vector3d& c, const Eigen::Vector3d& size, double wall,
                           double yaw_deg) {
@@ -113,7 +123,8 @@ SceneObject parse_object(const json& j, const std::string& where,
     o.shapes = basket(get_vec3(j, "center", w), size, wall, number_or(j, "yaw_deg", 0, w));
     o.texture = Texture::solid(Rgb8{170, 120, 60});
   } else if (o.type == "mesh") {
-    check_keys(j, {"name", "type", "file", "position", "scale", "yaw_deg", "texture"}, w);
+    check_keys(
+        j, {"name", "type", "file", "position", "scale", "yaw_deg", "up", "front", "texture"}, w);
     const auto path = resolve_scene_path(get_string(j, "file", w), base_dir);
     const std::string ext = path.extension().string();
     require(ext == ".obj" || ext == ".ply", w, ": mesh file ", path.string(),
@@ -122,12 +133,24 @@ SceneObject parse_object(const json& j, const std::string& where,
     require(!m.triangles.empty(), w, ": mesh file ", path.string(), " has no triangles");
     const double scale = number_or(j, "scale", 1.0, w);
     require(scale > 0, w, ": scale ", scale, " must be > 0");
+    // The file's axes that point up (world +z) and to the front (world +x before the yaw).
+    const Eigen::Vector3d up =
+        signed_axis(j.contains("up") ? get_string(j, "up", w) : "+z", w + ": up");
+    const Eigen::Vector3d front =
+        signed_axis(j.contains("front") ? get_string(j, "front", w) : "+x", w + ": front");
+    require(std::abs(up.dot(front)) < 0.5, w, ": up and front must be different axes");
+    Eigen::Matrix3d file_to_world;  // rows: the world's x, y, z in file coordinates
+    file_to_world.row(0) = front.transpose();
+    file_to_world.row(1) = up.cross(front).transpose();
+    file_to_world.row(2) = up.transpose();
     const Eigen::Matrix3d R = yaw(number_or(j, "yaw_deg", 0, w));
     const Eigen::Vector3d p = get_vec3(j, "position", w);
-    // The mesh's bounding-box bottom centre goes to `position`.
+    // The mesh turned upright (an exact permutation of axes); its bounding-box bottom centre
+    // goes to `position`, the yaw turns it about that point.
+    for (auto& v : m.vertices) v = file_to_world * (scale * v);
     const Eigen::AlignedBox3d b = m.bounds();
     const Eigen::Vector3d anchor(b.center().x(), b.center().y(), b.min().z());
-    for (auto& v : m.vertices) v = p + R * (scale * (v - anchor));
+    for (auto& v : m.vertices) v = p + R * (v - anchor);
     m.normals.clear();
     o.shapes.push_back(MeshShape{std::make_shared<const MeshCollider>(m)});
   } else {

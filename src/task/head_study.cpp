@@ -59,21 +59,20 @@ std::vector<std::string> head_model_names() {
   return {"lee_perry_smith", "assistive_female", "assistive_male"};
 }
 
-HeadModel head_model(const std::string& name) {
+HeadModel head_model(const std::string& name, const fs::path& shared) {
+  auto file = [&](const std::string& rel) {
+    return shared.empty() ? sim::resolve_scene_path("shared:" + rel, {}) : shared / rel;
+  };
   if (name == "lee_perry_smith")
-    return {name, sim::resolve_scene_path("shared:head-scan-leeperrysmith/LeePerrySmith.obj", {}),
-            0.0495, 0.13};
+    return {name, file("head-scan-leeperrysmith/LeePerrySmith.obj"), 0.0495, 0.13};
   if (name == "assistive_female")
-    return {name,
-            sim::resolve_scene_path(
-                "shared:assistive-gym-gown-heads/BaseHeadMeshes_v5_female_cropped_reduced_compressed.obj",
-                {}),
-            1.0};
+    return {
+        name,
+        file("assistive-gym-gown-heads/BaseHeadMeshes_v5_female_cropped_reduced_compressed.obj"),
+        1.0};
   if (name == "assistive_male")
     return {name,
-            sim::resolve_scene_path(
-                "shared:assistive-gym-gown-heads/BaseHeadMeshes_v5_male_cropped_reduced_compressed.obj",
-                {}),
+            file("assistive-gym-gown-heads/BaseHeadMeshes_v5_male_cropped_reduced_compressed.obj"),
             1.0};
   fail("head_model: unknown head '", name,
        "'; allowed: lee_perry_smith, assistive_female, assistive_male");
@@ -84,8 +83,8 @@ TriangleMesh load_head_mesh(const HeadModel& model) {
           " does not exist (the shared data folder: set HEMLINE_SHARED_DATA or place "
           "../shared/data)");
   TriangleMesh m = io::read_obj(model.file);
-  require(!m.vertices.empty() && !m.triangles.empty(), "head '", model.name, "': ",
-          model.file.string(), " holds no triangles");
+  require(!m.vertices.empty() && !m.triangles.empty(), "head '", model.name,
+          "': ", model.file.string(), " holds no triangles");
   // Model axes (x lateral, y up, z front) → world (y, z, x): z up, the face towards +x.
   Eigen::Matrix3d M;
   M.col(0) = Eigen::Vector3d::UnitY();
@@ -134,7 +133,7 @@ std::string to_json(const HeadStudyOptions& o) {
 
 HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std::uint64_t seed) {
   o.validate();
-  const HeadModel model = head_model(head_name);
+  const HeadModel model = head_model(head_name, o.shared_data);
   HeadView view;
   view.mesh = load_head_mesh(model);
   // The nose tip: the frontmost vertex before placing.
@@ -181,6 +180,21 @@ HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std:
   view.total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return view;
+}
+
+std::string to_json(const head::HeadFitOptions& o) {
+  return fields::fields_to_json(o);
+}
+
+void apply_json(head::HeadFitOptions& o, const std::string& text, const std::string& source) {
+  head::HeadFitOptions out = o;
+  fields::fields_from_json(out, text, source);
+  try {
+    out.validate();
+  } catch (const InvalidArgument& e) {
+    fail(source, ": ", e.what());
+  }
+  o = out;
 }
 
 std::string run_head_trial(const HeadStudyOptions& o, const std::string& head_name,
@@ -232,7 +246,8 @@ std::string run_head_trial(const HeadStudyOptions& o, const std::string& head_na
 
 StudyRun run_head_study(const HeadStudyOptions& o) {
   o.validate();
-  for (const auto& h : o.heads) (void)load_head_mesh(head_model(h));  // a missing file: one error
+  for (const auto& h : o.heads) (void)load_head_mesh(head_model(h, o.shared_data));  // one error
+  if (!o.run.dir.empty()) fs::create_directories(o.run.dir);
   Study study;
   study.name = "head fit";
   study.settings = to_json(o);
@@ -362,9 +377,9 @@ std::string to_markdown(const HeadStudySummary& s) {
     char t[32];
     std::snprintf(t, sizeof t, "%.0f", h.median_ms);
     o << "| " << key << " | " << h.ok << "/" << h.trials << " | " << ms(h.rmsd_visible_mm) << " | "
-      << ms(h.rmsd_mesh_mm) << " | " << ms(h.alpha_deg, true) << " | " << ms(h.a_mm, true)
-      << " | " << ms(h.b_mm, true) << " | " << ms(h.yaw_error_deg) << " | "
-      << ms(h.nose_error_mm) << " | " << t << " |\n";
+      << ms(h.rmsd_mesh_mm) << " | " << ms(h.alpha_deg, true) << " | " << ms(h.a_mm, true) << " | "
+      << ms(h.b_mm, true) << " | " << ms(h.yaw_error_deg) << " | " << ms(h.nose_error_mm) << " | "
+      << t << " |\n";
   }
   for (const auto& [key, h] : s.heads)
     for (const auto& [st, n] : h.failures) o << "\n" << key << ": " << n << " × " << st;

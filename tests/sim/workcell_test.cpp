@@ -350,3 +350,43 @@ TEST(Workcell, ScriptJsonIsStrict) {
   EXPECT_NE(r.events[0].find("move refused"), std::string::npos);
   fs::remove_all(dir);
 }
+
+namespace hemline::sim {
+namespace {
+
+TEST(Workcell, SceneMeshesTurnUprightByTheirUpAndFrontAxes) {
+  // A box 2 × 6 × 4 cm along the file's x, y, z; the file's +y is up, its +z the front.
+  const fs::path dir = fs::temp_directory_path() / "hemline_scene_mesh_axes";
+  fs::create_directories(dir);
+  {
+    std::ofstream f(dir / "box.obj");
+    for (int i = 0; i < 8; ++i)
+      f << "v " << (i & 1 ? 0.02 : 0.0) << " " << (i & 2 ? 0.06 : 0.0) << " "
+        << (i & 4 ? 0.04 : 0.0) << "\n";
+    for (const char* t : {"1 2 4", "1 4 3", "5 7 8", "5 8 6", "1 5 6", "1 6 2", "3 4 8", "3 8 7",
+                          "1 3 7", "1 7 5", "2 6 8", "2 8 4"})
+      f << "f " << t << "\n";
+  }
+  auto bounds = [&](const std::string& extra) {
+    const SceneDescription s = parse_scene(
+        R"({"objects": [{"name": "b", "type": "mesh", "file": "box.obj", "position": [0.1, 0.2, 0.3])" +
+            extra + "}]}",
+        "s.json", dir);
+    return std::get<MeshShape>(s.objects.back().shapes.front()).collider->mesh().bounds();
+  };
+  Eigen::AlignedBox3d b = bounds("");  // as in the file
+  EXPECT_NEAR(b.sizes().x(), 0.02, 1e-12);
+  EXPECT_NEAR(b.sizes().z(), 0.04, 1e-12);
+  b = bounds(R"(, "up": "+y", "front": "+z")");
+  EXPECT_NEAR(b.sizes().x(), 0.04, 1e-12);  // the file's z is the world's x (front)
+  EXPECT_NEAR(b.sizes().y(), 0.02, 1e-12);  // its x is lateral
+  EXPECT_NEAR(b.sizes().z(), 0.06, 1e-12);  // its y is up
+  EXPECT_NEAR(b.min().z(), 0.3, 1e-12);     // the bottom centre at the position
+  EXPECT_NEAR(b.center().x(), 0.1, 1e-12);
+  EXPECT_INVALID(bounds(R"(, "up": "+w")"), "must be one of +x");
+  EXPECT_INVALID(bounds(R"(, "up": "+y", "front": "-y")"), "different axes");
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace hemline::sim

@@ -99,7 +99,7 @@ struct HeadFitOptions {
   double yaw_range_deg = 45, yaw_step_deg = 1;
   double pixel_m = 0.004, band_m = 0.05, max_shift_m = 0.03, min_overlap = 0.5;
   int candidates = 8;
-  int max_image_points = 6000;  ///< the range images' points, evenly thinned to at most this
+  int max_image_points = 4000;  ///< the range images' points, evenly thinned to at most this
   /// > 0: the chosen plane's yaw refined in these steps within ± yaw_step_deg (and its shift in
   /// half cells within ± 1 cell), minimising the symmetry measure
   double refine_step_deg = 0.25;
@@ -116,9 +116,12 @@ struct HeadFitOptions {
   int population = 8;    ///< λ (thesis: 8)
   double sigma0 = 0.5;   ///< in units of (1 cm, 0.05 rad, 1 cm, 1 cm)
   std::uint64_t seed = 1;
-  int max_points = 500;  ///< points of the objective (and of the tilt cylinder), evenly thinned
+  int max_points = 300;  ///< points of the objective (and of the tilt cylinder), evenly thinned
   HeadLoss loss = HeadLoss::Squared;
   double huber_m = 0.005;
+  /// Beyond the thesis: optimise b = c too (a fifth parameter in [0.7, 1.3] of eq. 6.4's), from
+  /// the curvature of the visible top of the head, instead of keeping the proportion heuristic's
+  bool fit_bc = false;
   bool full = false;
   int full_generations = 60;
   // plausible sizes
@@ -159,6 +162,7 @@ void visit_fields(O& o, V&& v) {
   v("max_points", o.max_points);
   v("loss", o.loss);
   v("huber_m", o.huber_m);
+  v("fit_bc", o.fit_bc);
   v("full", o.full);
   v("full_generations", o.full_generations);
   v("min_a_m", o.min_a_m);

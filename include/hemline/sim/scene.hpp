@@ -10,7 +10,9 @@
 //              "grasp_touched_layer": false, "finger_span": 0, "cloth_contact": ""} | false,
 //    "objects": [{"name": "head", "type": "ellipsoid", "center": [..], "radii": [..]},
 //                {"name": "scan", "type": "mesh", "file": "head.obj", "position": [..],
-//                 "scale": 1, "yaw_deg": 0},
+//                 "scale": 1, "yaw_deg": 0, "up": "+z", "front": "+x"},  // the file's axes that
+//                 // point up and to the front (+x before the yaw); the upright mesh's
+//                 // bounding-box bottom centre goes to "position", the yaw turns it about it
 //                {"name": "stand", "type": "cylinder", "a": [..], "b": [..], "radius": r},
 //                {"name": "rod", "type": "capsule", "a": [..], "b": [..], "radius": r},
 //                {"name": "box", "type": "box", "center": [..], "size": [..], "yaw_deg": 0},

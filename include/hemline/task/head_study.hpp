@@ -44,8 +44,10 @@ struct HeadModel {
   /// bust (the thesis's "predefined area"; its styrofoam head stood on a narrow base)
   double region_z_min_m = 0.02;
 };
-/// The three heads. @throws InvalidArgument for an unknown name (naming the allowed ones).
-HeadModel head_model(const std::string& name);
+/// The three heads, their files under `shared` (the shared data folder; empty: the scene files'
+/// rule, $HEMLINE_SHARED_DATA else ../shared/data).
+/// @throws InvalidArgument for an unknown name (naming the allowed ones).
+HeadModel head_model(const std::string& name, const std::filesystem::path& shared = {});
 std::vector<std::string> head_model_names();
 /// The model's mesh in metres, turned to z up with the face towards +x, its bounding box's
 /// bottom centre at the origin. @throws InvalidArgument naming the file when it cannot be read
@@ -54,8 +56,9 @@ TriangleMesh load_head_mesh(const HeadModel& model);
 
 struct HeadStudyOptions {
   std::vector<std::string> heads = head_model_names();
-  int placements = 10;               ///< per head (thesis: 10)
-  std::uint64_t first_seed = 10001;  ///< placement p of every head has seed first_seed + p
+  std::filesystem::path shared_data;  ///< the shared data folder (empty: head_model's rule)
+  int placements = 10;                ///< per head (thesis: 10)
+  std::uint64_t first_seed = 10001;   ///< placement p of every head has seed first_seed + p
   double position_range_m = 0.10, yaw_range_deg = 20;
   double camera_distance_m = 1.0, camera_elevation_deg = 45;
   head::HeadFitOptions fit;
@@ -66,16 +69,22 @@ struct HeadStudyOptions {
 
 /// The settings record (every setting by name, the fit's options included).
 std::string to_json(const HeadStudyOptions& o);
+/// The fit's options by name (head::visit_fields) as a JSON object.
+std::string to_json(const head::HeadFitOptions& o);
+/// Sets the options a JSON object names (unknown names and wrong types are errors naming
+/// `source` and the key), then validates them.
+/// @throws InvalidArgument naming what is wrong; `o` is unchanged then.
+void apply_json(head::HeadFitOptions& o, const std::string& json_object, const std::string& source);
 
 /// A trial's view and fit: the head's points (its region), the fit, the placed mesh's nose tip.
 struct HeadView {
   std::vector<Eigen::Vector3d> points;
   head::HeadFit fit;
   Eigen::Vector3d nose = Eigen::Vector3d::Zero();
-  TriangleMesh mesh;  ///< as placed (world frame)
+  TriangleMesh mesh;                                    ///< as placed (world frame)
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the Kinect's position
-  double x_m = 0, y_m = 0, yaw = 0;  ///< the placement (yaw in rad)
-  double total_ms = 0;               ///< region + fit
+  double x_m = 0, y_m = 0, yaw = 0;                     ///< the placement (yaw in rad)
+  double total_ms = 0;                                  ///< region + fit
 };
 HeadView head_view(const HeadStudyOptions& o, const std::string& head, std::uint64_t seed);
 
@@ -86,7 +95,9 @@ HeadView head_view(const HeadStudyOptions& o, const std::string& head, std::uint
 /// nose, alpha, cmaes, total}}.
 std::string run_head_trial(const HeadStudyOptions& o, const std::string& head, std::uint64_t seed);
 
-/// Runs every trial on the runner (study "head fit").
+/// Runs every trial on the runner (study "head fit"), creating options.run.dir if needed.
+/// @throws InvalidArgument for invalid options, a head file that cannot be read (before any
+///   trial runs) or a journal that cannot be joined (runner.hpp).
 StudyRun run_head_study(const HeadStudyOptions& options);
 
 /// Per head: trials, fits that succeeded, mean ± SD of the RMSDs, SD of α, a, b = c, mean yaw
