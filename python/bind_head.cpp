@@ -49,8 +49,8 @@ py::dict fit_dict(const head::HeadFit& f) {
   d["symmetry_m"] = f.symmetry_m;
   d["ncc"] = f.ncc;
   d["ellipsoid"] = f.ok() ? py::object(ellipsoid_dict(f.ellipsoid)) : py::none();
-  d["initial"] = f.initial.a > 0 && f.nose.allFinite() ? py::object(ellipsoid_dict(f.initial))
-                                                        : py::none();
+  d["initial"] =
+      f.initial.a > 0 && f.nose.allFinite() ? py::object(ellipsoid_dict(f.initial)) : py::none();
   d["rmsd_m"] = f.rmsd_m;
   d["rmsd_per_generation_m"] = f.rmsd_per_generation;
   d["inlier_fraction"] = f.inlier_fraction;
@@ -86,8 +86,7 @@ void bind_head(py::module_& m) {
       "Exact distances of N x 3 points from the ellipsoid's surface (Eberly's method) and the "
       "closest surface points: (distances N, closest N x 3).");
   m.def(
-      "head_fit_options",
-      [] { return json_of(task::to_json(head::HeadFitOptions{})); },
+      "head_fit_options", [] { return json_of(task::to_json(head::HeadFitOptions{})); },
       "The head fit's options by name, with their defaults (the keys fit_head(options=...) "
       "takes).");
   m.def(

@@ -180,7 +180,11 @@ void write_fit_figure(const fs::path& stem, const std::vector<Eigen::Vector3d>& 
   write_png(stem.string() + ".png", img);
 }
 
-void add_fit_flags(CLI::App* cmd, head::HeadFitOptions& o, std::string& loss) {
+void add_fit_flags(CLI::App* cmd, head::HeadFitOptions& o, std::string& loss,
+                   std::vector<std::string>& set) {
+  cmd->add_option("--set", set,
+                  "KEY=VALUE: any fit option by its name (hemline.head_fit_options() lists them), "
+                  "e.g. --set max_points=500");
   cmd->add_option("--generations", o.generations,
                   "Active-CMA-ES generations (thesis: 30; default 30)");
   cmd->add_option("--seed", o.seed, "CMA-ES seed (default 1)");
@@ -189,7 +193,7 @@ void add_fit_flags(CLI::App* cmd, head::HeadFitOptions& o, std::string& loss) {
   cmd->add_flag("--full", o.full,
                 "Then fit all nine parameters (for clouds that cover the back of the head)");
   cmd->add_option("--loss", loss, "squared (thesis, default) or huber");
-  cmd->add_option("--min-ncc", o.min_ncc, "Nose match needed (default 0.3)");
+  cmd->add_option("--min-ncc", o.min_ncc, "Nose match needed (default 0.55)");
 }
 
 }  // namespace
@@ -212,9 +216,9 @@ int report_head(const fs::path& dir, const task::StudyRun& run) {
     const double X = static_cast<double>(len - 1), Y = std::ceil(ymax);
     Chart c(0, X, 0, Y);
     c.w = 700;
-    c.right = 190;  // legend
+    c.right = 200;  // legend
     c.img = cv::Mat(c.h, c.w, CV_8UC3, cv::Scalar(255, 255, 255));
-    c.title = "RMSD of the visible upper-head points (Fig. 6.4; thesis 2.61 mm after 30)";
+    c.title = "RMSD of the visible upper-head points, mean and SD band (Fig. 6.4)";
     c.xlabel = "Active-CMA-ES generation (8 evaluations each)";
     c.ylabel = "RMSD (mm)";
     c.axes(6, 5);
@@ -233,7 +237,7 @@ int report_head(const fs::path& dir, const task::StudyRun& run) {
       const double ly = Y * (0.95 - 0.08 * i);
       c.line({{X * 1.03, ly}, {X * 1.09, ly}}, colour);
       const auto p = c.at(X * 1.11, ly);
-      c.text(p.x, p.y + 4, k + " (" + std::to_string(h.ok) + " fits, ±SD)", 11);
+      c.text(p.x, p.y + 4, k + " (" + std::to_string(h.ok) + ")", 11);
       ++i;
     }
     const double ly = Y * (0.95 - 0.08 * i);
@@ -261,6 +265,7 @@ void add_head(CLI::App& app) {
         "Fit the head ellipsoid to one frame of a recorded sequence (JSON + Fig. 6.3 views)");
     struct Opts {
       std::string input, out = "out/head-fit", loss = "squared";
+      std::vector<std::string> set;
       int frame = 0;
       std::vector<double> box{-10, -10, 0.02, 10, 10, 10};
       head::HeadFitOptions fit;
@@ -274,9 +279,11 @@ void add_head(CLI::App& app) {
                     "default: everything 2 cm above the table plane z = 0)")
         ->expected(6);
     cmd->add_option("--out", o->out, "Output directory");
-    add_fit_flags(cmd, o->fit, o->loss);
+    add_fit_flags(cmd, o->fit, o->loss, o->set);
     cmd->callback([o] {
       o->fit.loss = head::parse_head_loss(o->loss);
+      for (const std::string& kv : o->set)
+        task::apply_json(o->fit, set_option_json(kv), "--set " + kv);
       const io::SequenceReader seq(o->input);
       require(o->frame >= 0 && static_cast<std::size_t>(o->frame) < seq.size(), "--frame ",
               o->frame, " outside the sequence's ", seq.size(), " frames");
@@ -285,7 +292,7 @@ void add_head(CLI::App& app) {
                                     Eigen::Vector3d(o->box[3], o->box[4], o->box[5]));
       require(!box.isEmpty(), "--box: every minimum must be below its maximum");
       const Eigen::Vector3d viewpoint = frame.camera.X_world_camera().translation();
-      const head::HeadRegion region = head::head_region(frame.cloud, box);
+      const head::HeadRegion region = head::head_region(frame.cloud, box, o->fit.region_link_m);
       const head::HeadFit f = head::fit_head(frame.cloud, box, viewpoint, o->fit);
       const fs::path dir = o->out;
       fs::create_directories(dir);
@@ -315,6 +322,7 @@ void add_head(CLI::App& app) {
         "study", "The head fit on real head scans in the workcell at random placements (6.2.1)");
     struct Opts {
       std::string out = "out/head-study", loss = "squared", shard;
+      std::vector<std::string> set;
       task::HeadStudyOptions study;
       int figures = 1;
     };
@@ -335,11 +343,13 @@ void add_head(CLI::App& app) {
                   "Keep the trials already in OUT/trials.jsonl (same settings)");
     cmd->add_option("--threads", o->study.run.threads, "Trials run in parallel (default 2)");
     cmd->add_option("--shard", o->shard, "Run only shard K of N of the trials, e.g. 2/3");
-    add_fit_flags(cmd, o->study.fit, o->loss);
+    add_fit_flags(cmd, o->study.fit, o->loss, o->set);
     cmd->callback([o] {
       task::HeadStudyOptions so = o->study;
       if (so.shared_data.empty()) so.shared_data = shared_data_dir();
       so.fit.loss = head::parse_head_loss(o->loss);
+      for (const std::string& kv : o->set)
+        task::apply_json(so.fit, set_option_json(kv), "--set " + kv);
       if (!o->shard.empty()) so.run.shard = task::Shard::parse(o->shard);
       const fs::path dir = o->out;
       fs::create_directories(dir);

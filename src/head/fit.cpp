@@ -427,6 +427,7 @@ void HeadFitOptions::validate() const {
                              {"nose_up_m", nose_up_m},
                              {"nose_down_m", nose_down_m},
                              {"nose_window_m", nose_window_m},
+                             {"region_link_m", region_link_m},
                              {"detail_sigma_m", detail_sigma_m},
                              {"cylinder_radius_m", cylinder_radius_m},
                              {"alpha_step_deg", alpha_step_deg},
@@ -847,7 +848,7 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
 HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, const Vec3& viewpoint,
                  const HeadFitOptions& options) {
   options.validate();
-  const HeadRegion region = head_region(cloud, box);
+  const HeadRegion region = head_region(cloud, box, options.region_link_m);
   if (region.second > options.max_second_fraction * static_cast<double>(region.points.size()) &&
       !region.points.empty()) {
     HeadFit f;

@@ -175,7 +175,7 @@ HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std:
   const auto t0 = std::chrono::steady_clock::now();
   const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.3, -0.3, model.region_z_min_m),
                                 Eigen::Vector3d(0.3, 0.3, 0.7));
-  view.points = head::head_region(cap.frame.cloud, box).points;
+  view.points = head::head_region(cap.frame.cloud, box, o.fit.region_link_m).points;
   view.fit = head::fit_head(cap.frame.cloud, box, viewpoint, o.fit);
   view.total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -174,7 +174,9 @@ TEST(RefineFull, RecoversAllNineParametersFromTheWholeSurface) {
 TEST(FitHead, RecoversASyntheticHeadSeenFrom45Degrees) {
   for (const double yaw : {0.0, 15 * kDeg, -18 * kDeg}) {
     const Synthetic s = synthetic_head(yaw, true, 0.0015);
-    const HeadFit f = fit_head(s.points, s.camera);
+    HeadFitOptions o;
+    o.min_ncc = 0.4;  // the synthetic nose is an ellipsoid bump: it matches the template at 0.5
+    const HeadFit f = fit_head(s.points, s.camera, o);
     ASSERT_TRUE(f.ok()) << to_string(f.status) << ": " << f.reason;
     EXPECT_NEAR(std::remainder(f.yaw - yaw, 2 * kPi), 0.0, 1 * kDeg) << yaw;
     EXPECT_NEAR(std::atan2(f.ellipsoid.v().y(), f.ellipsoid.v().x()), yaw, 1.5 * kDeg) << yaw;

@@ -94,6 +94,7 @@ HeadLoss parse_head_loss(std::string_view name);
 
 struct HeadFitOptions {
   int min_points = 300;              ///< head points needed (and 100 upper-head points)
+  double region_link_m = 0.03;       ///< head_region's link distance (fit_head on a cloud)
   double max_second_fraction = 0.3;  ///< head_region: a second region above this share → blobs
   // 2. symmetry
   double yaw_range_deg = 45, yaw_step_deg = 1;
@@ -106,7 +107,7 @@ struct HeadFitOptions {
   // 3. nose
   double nose_sigma_x_m = 0.009, nose_up_m = 0.02, nose_down_m = 0.008, nose_window_m = 0.03;
   double detail_sigma_m = 0.015;  ///< the detail layer: range minus its Gaussian blur of this σ
-  double min_ncc = 0.3;
+  double min_ncc = 0.55;
   // 4. tilt
   double cylinder_radius_m = 0.08, alpha_range_deg = 40, alpha_step_deg = 1;
   // 5. proportions
@@ -135,6 +136,8 @@ template <class O, class V>
 requires std::is_same_v<std::remove_const_t<O>, HeadFitOptions>
 void visit_fields(O& o, V&& v) {
   v("min_points", o.min_points);
+  v("region_link_m", o.region_link_m);
+  v("region_link_m", o.region_link_m);
   v("max_second_fraction", o.max_second_fraction);
   v("yaw_range_deg", o.yaw_range_deg);
   v("yaw_step_deg", o.yaw_step_deg);
