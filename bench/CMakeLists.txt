@@ -44,6 +44,7 @@ endif()
 
 add_executable(head_bench head_bench.cpp)
 target_link_libraries(head_bench PRIVATE hemline::head hemline::task hemline_bench_util)
+target_compile_definitions(head_bench PRIVATE HEMLINE_DEFAULT_SHARED_DATA="${HEMLINE_DEFAULT_SHARED_DATA}")
 hemline_target_warnings(head_bench)
 
 add_executable(model_bench model_bench.cpp)

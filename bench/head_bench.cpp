@@ -10,6 +10,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <random>
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
 
@@ -103,17 +105,92 @@ void head_fit_eigen_lm(benchmark::State& state) {
   }
 }
 
+// 100 k points within millimetres of an oblate head-sized ellipsoid (all coordinates > 0: the
+// general case), for the distance kernel.
+const std::vector<Vec3>& near_points() {
+  static const std::vector<Vec3> p = [] {
+    std::vector<Vec3> v;
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> U(0.05, 1.5);
+    std::normal_distribution<double> N(0, 0.003);
+    for (int i = 0; i < 100000; ++i) {
+      const double t = U(rng), f = U(rng);
+      const Vec3 s(0.08 * std::sin(t) * std::cos(f), 0.1 * std::sin(t) * std::sin(f),
+                   0.1 * std::cos(t));
+      v.push_back(s * (1 + N(rng) / 0.1));
+    }
+    return v;
+  }();
+  return p;
+}
+
+void ellipsoid_distance_hemline(benchmark::State& state) {
+  const Vec3 half(0.1, 0.1, 0.08);
+  for (auto _ : state) {
+    double sum = 0;
+    for (const auto& p : near_points()) sum += hemline::head::closest_point_local(half, p).distance;
+    benchmark::DoNotOptimize(sum);
+  }
+}
+
+// Eberly's own root finder: bisection until the bracket stops shrinking (his GetRoot), the same
+// bracket and closest-point formula; the general case only (every coordinate > 0, e0 ≥ e1 ≥ e2).
+void ellipsoid_distance_eberly_bisection(benchmark::State& state) {
+  const double e[3] = {0.1, 0.1, 0.08};
+  for (auto _ : state) {
+    double sum = 0;
+    for (const auto& p : near_points()) {
+      const double y[3] = {p.x(), p.y(), p.z()};
+      const double z[3] = {y[0] / e[0], y[1] / e[1], y[2] / e[2]};
+      const double g = z[0] * z[0] + z[1] * z[1] + z[2] * z[2] - 1;
+      const double r[3] = {(e[0] / e[2]) * (e[0] / e[2]), (e[1] / e[2]) * (e[1] / e[2]), 1.0};
+      const double n0 = r[0] * z[0], n1 = r[1] * z[1];
+      double s0 = z[2] - 1, s1 = g < 0 ? 0 : std::sqrt(n0 * n0 + n1 * n1 + z[2] * z[2]) - 1, s = 0;
+      for (int i = 0; i < 1100; ++i) {
+        s = 0.5 * (s0 + s1);
+        if (s == s0 || s == s1) break;
+        const double a = n0 / (s + r[0]), b = n1 / (s + r[1]), c = z[2] / (s + 1);
+        const double gs = a * a + b * b + c * c - 1;
+        if (gs > 0)
+          s0 = s;
+        else if (gs < 0)
+          s1 = s;
+        else
+          break;
+      }
+      double d2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double x = r[k] * y[k] / (s + r[k]);
+        d2 += (x - y[k]) * (x - y[k]);
+      }
+      sum += std::sqrt(d2);
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   hemline::task::HeadStudyOptions o;
+  const char* env = std::getenv("HEMLINE_SHARED_DATA");
+  o.shared_data = env != nullptr ? env : HEMLINE_DEFAULT_SHARED_DATA;
   try {
     for (const auto& h : hemline::task::head_model_names())
       cases().push_back({hemline::task::head_view(o, h, o.first_seed)});
   } catch (const std::exception& e) {
-    std::printf("head_bench: skipped (%s)\n", e.what());
-    return 0;
+    std::printf("head_bench: the head fits skipped (%s)\n", e.what());
+    cases().clear();
   }
+  benchmark::RegisterBenchmark("ellipsoid_distance_100k/hemline", ellipsoid_distance_hemline)
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5)
+      ->ReportAggregatesOnly(true);
+  benchmark::RegisterBenchmark("ellipsoid_distance_100k/eberly_bisection",
+                               ellipsoid_distance_eberly_bisection)
+      ->Unit(benchmark::kMillisecond)
+      ->Repetitions(5)
+      ->ReportAggregatesOnly(true);
   const auto names = hemline::task::head_model_names();
   for (std::size_t k = 0; k < cases().size(); ++k) {
     benchmark::RegisterBenchmark(("head_fit_" + names[k] + "/hemline").c_str(), head_fit_hemline)

@@ -402,22 +402,10 @@ void add_detect(CLI::App& app) {
       const fs::path dir = o->out;
       fs::create_directories(dir);
       so.run.dir = dir;
-      so.run.progress = [](const task::StudyProgress& p) {
-        const task::TrialRecord& r = *p.last;
-        std::cout << "[" << p.done << "/" << p.total << "] ";
-        if (!r.ok()) {
-          std::cout << "scene " << r.index << ": ERROR " << r.error << "\n" << std::flush;
-          return;
-        }
-        const json j = json::parse(r.result);
-        std::cout << j["id"].get<std::string>() << ": " << j["status"].get<std::string>() << " "
-                  << j["detected"].get<std::string>()
-                  << (j["correct"].get<bool>() ? "" : "  <-- WRONG") << (r.kept ? " (kept)" : "")
-                  << "   " << task::format_duration(p.elapsed_s);
-        if (p.eta_s >= 0 && p.done < p.total)
-          std::cout << ", ~" << task::format_duration(p.eta_s) << " left";
-        std::cout << "\n" << std::flush;
-      };
+      so.run.progress = progress_printer("scene", [](const json& j) {
+        return j["id"].get<std::string>() + ": " + j["status"].get<std::string>() + " " +
+               j["detected"].get<std::string>() + (j["correct"].get<bool>() ? "" : "  <-- WRONG");
+      });
       const task::StudyRun run = task::run_spread_study(so);
       const int errors = report_spread(dir, run);
       require(errors == 0, errors, " scenes failed with an error (see ERROR above and ",

@@ -354,29 +354,19 @@ void add_head(CLI::App& app) {
       const fs::path dir = o->out;
       fs::create_directories(dir);
       so.run.dir = dir;
-      so.run.progress = [](const task::StudyProgress& p) {
-        const task::TrialRecord& r = *p.last;
-        std::cout << "[" << p.done << "/" << p.total << "] ";
-        if (!r.ok()) {
-          std::cout << "trial " << r.index << ": ERROR " << r.error << "\n" << std::flush;
-          return;
-        }
-        const json j = json::parse(r.result);
-        std::cout << j["head"].get<std::string>() << " seed " << j["seed"] << ": "
-                  << j["status"].get<std::string>();
+      so.run.progress = progress_printer("trial", [](const json& j) {
+        std::string line = j["head"].get<std::string>() + " seed " + j["seed"].dump() + ": " +
+                           j["status"].get<std::string>();
         if (j["ok"].get<bool>()) {
           char buf[128];
           std::snprintf(buf, sizeof buf, " RMSD %.2f mm (mesh %.2f), a %.1f b %.1f mm",
                         j["rmsd_visible_mm"].get<double>(),
                         j["rmsd_mesh_mm"].is_number() ? j["rmsd_mesh_mm"].get<double>() : NAN,
                         j["a_mm"].get<double>(), j["b_mm"].get<double>());
-          std::cout << buf;
+          line += buf;
         }
-        std::cout << (r.kept ? " (kept)" : "") << "   " << task::format_duration(p.elapsed_s);
-        if (p.eta_s >= 0 && p.done < p.total)
-          std::cout << ", ~" << task::format_duration(p.eta_s) << " left";
-        std::cout << "\n" << std::flush;
-      };
+        return line;
+      });
       const task::StudyRun run = task::run_head_study(so);
       int errors = report_head(dir, run);
       // Fig. 6.3 views of the first placements of each head (the trial run again: it is

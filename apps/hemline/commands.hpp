@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -81,6 +82,11 @@ nlohmann::json read_json_file(const std::filesystem::path& file);
 /// Writes an 8-bit BGR picture as PNG (encoded in memory, written atomically: io/output.hpp).
 /// @throws InvalidArgument naming the path.
 void write_png(const std::filesystem::path& path, const cv::Mat& bgr);
+
+/// A study verb's progress line per trial: "[done/total] " + describe(result JSON) + " (kept)",
+/// the time so far and the ETA; a trial that threw: "[done/total] <noun> i: ERROR what".
+std::function<void(const task::StudyProgress&)> progress_printer(
+    const std::string& noun, std::function<std::string(const nlohmann::json&)> describe);
 
 /// `--set KEY=VALUE` as a JSON object for a settings override: "a.b=0.3" → {"a": {"b": 0.3}}
 /// (VALUE as JSON, else as a string). @throws InvalidArgument for a malformed option.

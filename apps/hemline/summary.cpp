@@ -1,5 +1,6 @@
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -174,6 +175,23 @@ void write_png(const std::filesystem::path& path, const cv::Mat& bgr) {
   std::vector<std::uint8_t> buf;
   require(cv::imencode(".png", bgr, buf), path.string(), ": cannot encode the image as PNG");
   io::write_file_atomic(path, buf);
+}
+
+std::function<void(const task::StudyProgress&)> progress_printer(
+    const std::string& noun, std::function<std::string(const nlohmann::json&)> describe) {
+  return [noun, describe = std::move(describe)](const task::StudyProgress& p) {
+    const task::TrialRecord& r = *p.last;
+    std::cout << "[" << p.done << "/" << p.total << "] ";
+    if (!r.ok()) {
+      std::cout << noun << " " << r.index << ": ERROR " << r.error << "\n" << std::flush;
+      return;
+    }
+    std::cout << describe(nlohmann::json::parse(r.result)) << (r.kept ? " (kept)" : "") << "   "
+              << task::format_duration(p.elapsed_s);
+    if (p.eta_s >= 0 && p.done < p.total)
+      std::cout << ", ~" << task::format_duration(p.eta_s) << " left";
+    std::cout << "\n" << std::flush;
+  };
 }
 
 std::string set_option_json(const std::string& kv) {
