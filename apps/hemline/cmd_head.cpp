@@ -43,7 +43,7 @@ json fit_json(const head::HeadFit& f) {
          {"upper_points", f.upper_points},
          {"nose_m", vec(f.nose)},
          {"yaw_deg", f.yaw * 180 / kPi},
-         {"alpha_deg", f.alpha * 180 / kPi},
+         {"alpha_deg", f.alpha * 180 / kPi},  // the cylinder's (the landmarks')
          {"symmetry_mm", 1000 * f.symmetry_m},
          {"ncc", f.ncc},
          {"ms",
@@ -265,6 +265,7 @@ void add_head(CLI::App& app) {
         "Fit the head ellipsoid to one frame of a recorded sequence (JSON + Fig. 6.3 views)");
     struct Opts {
       std::string input, out = "out/head-fit", loss = "squared";
+      std::vector<std::string> others;
       std::vector<std::string> set;
       int frame = 0;
       std::vector<double> box{-10, -10, 0.02, 10, 10, 10};
@@ -273,6 +274,10 @@ void add_head(CLI::App& app) {
     auto o = std::make_shared<Opts>();
     cmd->add_option("SEQUENCE", o->input, "Recorded sequence directory (hemline-sequence)")
         ->required();
+    cmd->add_option(
+        "--other-view", o->others,
+        "Another camera's sequence (the same --frame) whose head points join the "
+        "optimisation; the landmarks come from SEQUENCE (beyond the thesis; repeatable)");
     cmd->add_option("--frame", o->frame, "Frame index (default 0)");
     cmd->add_option("--box", o->box,
                     "The area holding the head: x0 y0 z0 x1 y1 z1 in the world frame (m; "
@@ -293,11 +298,24 @@ void add_head(CLI::App& app) {
       require(!box.isEmpty(), "--box: every minimum must be below its maximum");
       const Eigen::Vector3d viewpoint = frame.camera.X_world_camera().translation();
       const head::HeadRegion region = head::head_region(frame.cloud, box, o->fit.region_link_m);
-      const head::HeadFit f = head::fit_head(frame.cloud, box, viewpoint, o->fit);
+      std::vector<Eigen::Vector3d> other_points;
+      for (const std::string& other : o->others) {
+        const io::SequenceReader oseq(other);
+        require(static_cast<std::size_t>(o->frame) < oseq.size(), "--other-view ", other,
+                ": --frame ", o->frame, " outside its ", oseq.size(), " frames");
+        const auto p = head::head_region(oseq.frame(static_cast<std::size_t>(o->frame)).cloud, box,
+                                         o->fit.region_link_m)
+                           .points;
+        other_points.insert(other_points.end(), p.begin(), p.end());
+      }
+      const head::HeadFit f = o->others.empty()
+                                  ? head::fit_head(frame.cloud, box, viewpoint, o->fit)
+                                  : head::fit_head(region.points, viewpoint, o->fit, other_points);
       const fs::path dir = o->out;
       fs::create_directories(dir);
       json j = fit_json(f);
       j["input"] = o->input;
+      j["other_views"] = o->others;
       j["frame"] = o->frame;
       j["region"] = {
           {"in_box", region.in_box}, {"regions", region.regions}, {"second", region.second}};
@@ -334,6 +352,12 @@ void add_head(CLI::App& app) {
     cmd->add_option("--first-seed", o->study.first_seed,
                     "Seed of the first placement (default 10001: test seeds; 1-150 are for "
                     "choosing settings)");
+    cmd->add_option("--views", o->study.views,
+                    "1 (thesis) or 2: a second Kinect sees the head too (with --full: all nine "
+                    "parameters)");
+    cmd->add_option(
+        "--second-azimuth", o->study.second_azimuth_deg,
+        "The second Kinect's azimuth about the head (deg, 0 = the first's; default 150)");
     cmd->add_option("--data", o->study.shared_data,
                     "The shared data folder holding the head scans (default $HEMLINE_SHARED_DATA, "
                     "else ../shared/data beside the source tree)");

@@ -94,6 +94,17 @@ def test_head_fit_verb_on_a_recorded_scan(tmp_path, data_dir):
     assert fit["status"] == "ok" and fit["rmsd_mm"] < 4
     assert abs(fit["yaw_deg"] - 10) < 3  # the face turned 10° from the camera's direction
     assert 60 < 1000 * fit["ellipsoid"]["a_m"] < 110
+    # A second camera from behind joins the optimisation of all nine parameters.
+    desc = json.loads(scene.read_text())
+    desc["kinect"]["azimuth_deg"] = 150
+    scene2 = tmp_path / "scene2.json"
+    scene2.write_text(json.dumps(desc))
+    run("sim", "record", scene2, "--script", script, "--out", tmp_path / "rec2")
+    run("head", "fit", tmp_path / "rec", "--other-view", tmp_path / "rec2", "--full",
+        "--out", tmp_path / "fit2")
+    fit2 = json.loads((tmp_path / "fit2" / "fit.json").read_text())
+    assert fit2["status"] == "ok" and fit2["other_views"] == [str(tmp_path / "rec2")]
+    assert fit2["upper_points"] > fit["upper_points"] * 1.3
 
 
 def strip_times(results):

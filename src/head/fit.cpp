@@ -676,7 +676,8 @@ std::vector<SymmetryCandidate> symmetry_candidates(std::span<const Vec3> pts, co
   return out;
 }
 
-HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFitOptions& o) {
+HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFitOptions& o,
+                 std::span<const Vec3> other_views) {
   o.validate();
   require(viewpoint.allFinite(), "fit_head: the viewpoint is not finite");
   for (std::size_t i = 0; i < pts.size(); ++i)
@@ -816,7 +817,11 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
 
   // 6. Active-CMA-ES over (a, γ', C_v, C_w).
   t0 = std::chrono::steady_clock::now();
-  const std::vector<Vec3> upper = upper_points(pts, e0);
+  std::vector<Vec3> upper = upper_points(pts, e0);
+  for (std::size_t i = 0; i < other_views.size(); ++i) {
+    require(other_views[i].allFinite(), "fit_head: point ", i, " of the other views is not finite");
+    if ((other_views[i] - e0.center).dot(e0.w()) > 0) upper.push_back(other_views[i]);
+  }
   f.upper_points = static_cast<int>(upper.size());
   if (f.upper_points < 100)
     return refuse(f, HeadFitStatus::TooFewPoints,

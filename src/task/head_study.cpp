@@ -113,6 +113,8 @@ void HeadStudyOptions::validate() const {
   require(std::isfinite(camera_distance_m) && camera_distance_m >= 0.6 && camera_distance_m <= 3.5,
           w, ": camera_distance_m = ", camera_distance_m,
           " must lie in [0.6, 3.5] (the Kinect sees 0.5-4 m)");
+  require(views == 1 || views == 2, w, ": views = ", views, " must be 1 or 2");
+  require(std::isfinite(second_azimuth_deg), w, ": second_azimuth_deg is not finite");
   require(std::isfinite(camera_elevation_deg) && camera_elevation_deg > -89 &&
               camera_elevation_deg < 89,
           w, ": camera_elevation_deg = ", camera_elevation_deg, " must lie in (-89, 89)");
@@ -127,6 +129,8 @@ std::string to_json(const HeadStudyOptions& o) {
               {"yaw_range_deg", o.yaw_range_deg},
               {"camera_distance_m", o.camera_distance_m},
               {"camera_elevation_deg", o.camera_elevation_deg},
+              {"views", o.views},
+              {"second_azimuth_deg", o.second_azimuth_deg},
               {"fit", fields::to_value(o.fit)}}
       .dump();
 }
@@ -175,8 +179,24 @@ HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std:
   const auto t0 = std::chrono::steady_clock::now();
   const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.3, -0.3, model.region_z_min_m),
                                 Eigen::Vector3d(0.3, 0.3, 0.7));
-  view.points = head::head_region(cap.frame.cloud, box, o.fit.region_link_m).points;
-  view.fit = head::fit_head(cap.frame.cloud, box, viewpoint, o.fit);
+  if (o.views == 1) {
+    view.points = head::head_region(cap.frame.cloud, box, o.fit.region_link_m).points;
+    view.fit = head::fit_head(cap.frame.cloud, box, viewpoint, o.fit);
+  } else {
+    // A second Kinect (its own noise seed) at another azimuth: the landmarks from the first
+    // view, the optimisation over both (fit_head's other_views).
+    sim::KinectSettings ks = scene.kinect;
+    const sim::VirtualKinect second(
+        sim::VirtualKinect::looking_at(scene.kinect_target, o.camera_distance_m,
+                                       o.camera_elevation_deg, o.second_azimuth_deg),
+        ks);
+    sim::KinectCapture cap2;
+    second.capture(cell.render_scene(), seed + 0x5eed, cap2);
+    view.points = head::head_region(cap.frame.cloud, box, o.fit.region_link_m).points;
+    const auto more = head::head_region(cap2.frame.cloud, box, o.fit.region_link_m).points;
+    view.fit = head::fit_head(view.points, viewpoint, o.fit, more);
+    view.points.insert(view.points.end(), more.begin(), more.end());
+  }
   view.total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return view;
@@ -222,7 +242,7 @@ std::string run_head_trial(const HeadStudyOptions& o, const std::string& head_na
     r["a_mm"] = 1000 * e.a;
     r["b_mm"] = 1000 * e.b;
     r["c_mm"] = 1000 * e.c;
-    r["alpha_deg"] = f.alpha / kDeg;
+    r["alpha_deg"] = std::asin(std::clamp(e.v().z(), -1.0, 1.0)) / kDeg;  // v's elevation
     r["center_m"] = {e.center.x(), e.center.y(), e.center.z()};
     r["axes"] = {{e.u().x(), e.u().y(), e.u().z()},
                  {e.v().x(), e.v().y(), e.v().z()},

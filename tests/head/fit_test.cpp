@@ -241,3 +241,44 @@ TEST(HeadRegion, TakesTheLargestConnectedRegionInTheBox) {
 
 }  // namespace
 }  // namespace hemline::head
+
+namespace hemline::head {
+namespace {
+
+TEST(RefineThesis, HuberLossResistsOutliersThatPullTheSquaredLoss) {
+  Ellipsoid truth;
+  truth.center = Vec3(0, 0, 0.3);
+  truth.axes = Mat3::Identity();
+  truth.a = 0.075;
+  truth.b = truth.c = 0.1;
+  std::vector<Vec3> pts;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int i = 1; i < 30; ++i)
+    for (int j = 0; j < 60; ++j) {
+      const double t = 0.5 * kPi * i / 30, p = 2 * kPi * j / 60;
+      Vec3 x(truth.a * std::sin(t) * std::cos(p), truth.b * std::sin(t) * std::sin(p),
+             truth.c * std::cos(t));
+      if (U(rng) < 0.2) x *= 1.0 + 0.25 * U(rng);  // a fifth of the points: hair up to 2.5 cm
+      pts.push_back(truth.center + x);
+    }
+  const Vec3 pivot = truth.center + truth.b * truth.v();
+  Ellipsoid e0 = truth;
+  e0.a += 0.008;
+  HeadFitOptions o;
+  o.generations = 120;
+  o.max_points = 100000;
+  const Refinement sq = refine_thesis(pts, e0, pivot, o);
+  o.loss = HeadLoss::Huber;
+  o.huber_m = 0.003;
+  const Refinement hu = refine_thesis(pts, e0, pivot, o);
+  const double err_sq =
+      std::abs(sq.ellipsoid.a - truth.a) + (sq.ellipsoid.center - truth.center).norm();
+  const double err_hu =
+      std::abs(hu.ellipsoid.a - truth.a) + (hu.ellipsoid.center - truth.center).norm();
+  EXPECT_LT(err_hu, 0.5 * err_sq) << "squared " << err_sq << ", huber " << err_hu;
+  EXPECT_LT(err_hu, 0.003);
+}
+
+}  // namespace
+}  // namespace hemline::head

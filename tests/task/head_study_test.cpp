@@ -34,6 +34,21 @@ TEST(HeadStudy, ATrialFitsAScanAndScoresItAgainstThePlacedMesh) {
   }
 }
 
+TEST(HeadStudy, ASecondViewLetsTheNineParameterFitFindTheBackOfTheHead) {
+  HEMLINE_REQUIRE_SHARED_DATA(data);
+  HeadStudyOptions o;
+  o.shared_data = data;
+  const json one = json::parse(run_head_trial(o, "assistive_male", 10001));
+  o.views = 2;
+  o.fit.full = true;
+  const json two = json::parse(run_head_trial(o, "assistive_male", 10001));
+  ASSERT_TRUE(two["ok"].get<bool>()) << two["reason"];
+  EXPECT_GT(two["upper_points"].get<int>(), one["upper_points"].get<int>());
+  // The thesis's view alone leaves the back to the proportions (≈ 11 mm); both views bound it.
+  EXPECT_LT(two["rmsd_mesh_mm"].get<double>(), 0.6 * one["rmsd_mesh_mm"].get<double>());
+  EXPECT_EQ(two["nose_error_mm"], one["nose_error_mm"]);  // the landmarks: the first view's
+}
+
 TEST(HeadStudy, StudyRunsSummarisesAndRefusesAnotherStudysJournal) {
   HEMLINE_REQUIRE_SHARED_DATA(data);
   const fs::path dir = fs::temp_directory_path() / "hemline_head_study_test";
@@ -68,6 +83,9 @@ TEST(HeadStudy, BadOptionsAndMissingDataAreNamed) {
   o = {};
   o.camera_distance_m = 0.2;
   EXPECT_INVALID(o.validate(), "camera_distance_m");
+  o = {};
+  o.views = 3;
+  EXPECT_INVALID(o.validate(), "views = 3");
   o = {};
   o.shared_data = fs::temp_directory_path() / "hemline_no_such_data";
   EXPECT_INVALID(run_head_trial(o, "assistive_male", 1), "does not exist");

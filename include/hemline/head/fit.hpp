@@ -196,11 +196,13 @@ struct HeadFit {
   bool ok() const { return status == HeadFitStatus::Ok; }
 };
 
-/// Steps 2–7 on the head's points (world frame) seen from `viewpoint` (the camera's position; a
-/// merged cloud of several views: the main one). Bad views come back as a status with a reason.
-/// @throws InvalidArgument for invalid options or non-finite points / viewpoint.
+/// Steps 2–7 on the head's points (world frame) seen from `viewpoint` (the camera's position).
+/// `other_views`: the head's points seen by other cameras (beyond the thesis): the landmarks
+/// (steps 2–5) come from the main view, which sees the face, and the optimisation (steps 6–7) and
+/// the RMSD take the upper-head points of all views. Bad views come back as a status with a
+/// reason. @throws InvalidArgument for invalid options or non-finite points / viewpoint.
 HeadFit fit_head(std::span<const Vec3> points, const Vec3& viewpoint,
-                 const HeadFitOptions& options = {});
+                 const HeadFitOptions& options = {}, std::span<const Vec3> other_views = {});
 
 /// The whole thesis method on a cloud: head_region(cloud, box) then fit_head (a region with a
 /// second region larger than max_second_fraction of the head's is SeveralBlobs).

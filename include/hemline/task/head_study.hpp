@@ -22,7 +22,8 @@
 //   nose_error_mm    the fitted P_nose to the mesh's nose tip (its frontmost vertex)
 //   yaw_error_deg    the fitted ellipsoid's facing direction (v projected on the table) to the
 //                    placed face's
-// and a, b, c, α per trial, whose SDs over a head's placements are the thesis's repeatability.
+// and a, b, c, α (the fitted v's elevation: the cylinder's α unless `full` turned the frame) per
+// trial, whose SDs over a head's placements are the thesis's repeatability.
 #pragma once
 
 #include <filesystem>
@@ -61,6 +62,12 @@ struct HeadStudyOptions {
   std::uint64_t first_seed = 10001;   ///< placement p of every head has seed first_seed + p
   double position_range_m = 0.10, yaw_range_deg = 20;
   double camera_distance_m = 1.0, camera_elevation_deg = 45;
+  /// 2: a second Kinect at second_azimuth_deg (world z, 0 = the first's side, +x) sees the head
+  /// too: the fit's landmarks come from the first view, its optimisation takes both views' upper
+  /// head (fit_head's other_views; beyond the thesis: with fit.full or fit.fit_bc the back of the
+  /// head then constrains b and c). The several-blobs test is not made for two views.
+  int views = 1;
+  double second_azimuth_deg = 150;
   head::HeadFitOptions fit;
   StudyOptions run;
   /// @throws InvalidArgument naming the first option out of range.
