@@ -65,8 +65,8 @@ json fit_json(const head::HeadFit& f) {
   return j;
 }
 
-// Fig. 6.3's views (front, side, top) of the points and the ellipsoid with its axes, as SVG and
-// PNG (`stem`.svg, `stem`.png).
+// Fig. 6.3's views (front, side, diagonal back; and from the top) of the points and the ellipsoid
+// with its axes, as SVG and PNG (`stem`.svg, `stem`.png).
 void write_fit_figure(const fs::path& stem, const std::vector<Eigen::Vector3d>& pts,
                       const head::HeadFit& f, const Eigen::Vector3d* truth_nose) {
   const bool has = f.ok();
@@ -82,9 +82,13 @@ void write_fit_figure(const fs::path& stem, const std::vector<Eigen::Vector3d>& 
     const char* name;
     Eigen::Vector3d right, up, toward;
   };
-  const View views[] = {{"front", -lat, z, d}, {"side", d, z, -lat}, {"top", -lat, d, z}};
+  const Eigen::Vector3d back = (-d + 0.6 * z).normalized();  // from behind and above
+  const View views[] = {{"front", -lat, z, d},
+                        {"side", d, z, -lat},
+                        {"diagonal back", lat, lat.cross(back), back},
+                        {"top", -lat, d, z}};
   const double half = 0.16, size = 300;  // each panel ±16 cm
-  const int W = 3 * static_cast<int>(size) + 40, H = static_cast<int>(size) + 90;
+  const int W = 4 * static_cast<int>(size) + 50, H = static_cast<int>(size) + 90;
   std::ostringstream svg;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
@@ -114,7 +118,7 @@ void write_fit_figure(const fs::path& stem, const std::vector<Eigen::Vector3d>& 
                 cv::FONT_HERSHEY_SIMPLEX, 0.42, bgr(colour), 1, cv::LINE_AA);
   };
   const std::size_t step = std::max<std::size_t>(1, pts.size() / 4000);
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 4; ++k) {
     const View& v = views[k];
     const double ox = 10 + k * (size + 10), oy = 30;
     auto map = [&](const Eigen::Vector3d& p) {
