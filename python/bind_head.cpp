@@ -132,9 +132,13 @@ void bind_head(py::module_& m) {
       "head_study",
       [](const std::filesystem::path& out, int placements, const std::vector<std::string>& heads,
          std::uint64_t first_seed, int threads, const py::object& options,
-         const std::filesystem::path& shared_data) {
+         const std::filesystem::path& shared_data, bool resume, const std::string& shard,
+         int views) {
         task::HeadStudyOptions o;
         o.shared_data = shared_data;
+        o.run.resume = resume;
+        if (!shard.empty()) o.run.shard = task::Shard::parse(shard);
+        o.views = views;
         o.placements = placements;
         if (!heads.empty()) o.heads = heads;
         o.first_seed = first_seed;
@@ -151,8 +155,10 @@ void bind_head(py::module_& m) {
       },
       py::arg("out"), py::arg("placements") = 10, py::arg("heads") = std::vector<std::string>{},
       py::arg("first_seed") = 10001, py::arg("threads") = 2, py::arg("options") = py::none(),
-      py::arg("shared_data") = std::filesystem::path(),
-      "`hemline head study` as a function: runs (or resumes nothing: a new run) the study into "
-      "`out` (settings.json, trials.jsonl) and returns results.json's object {summary, errors, "
-      "trials}. heads: empty = all three.");
+      py::arg("shared_data") = std::filesystem::path(), py::arg("resume") = false,
+      py::arg("shard") = "", py::arg("views") = 1,
+      "`hemline head study` as a function: runs the study into `out` (settings.json, "
+      "trials.jsonl; resume=True keeps the trials of an earlier run with the same settings, "
+      "shard='K/N' runs only that shard) and returns results.json's object {summary, errors, "
+      "trials}. heads: empty = all three; views=2 adds a second Kinect.");
 }

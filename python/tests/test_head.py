@@ -134,3 +134,13 @@ def test_head_study_verb_writes_table_figures_resumes_and_merges(tmp_path, data_
     run("merge", "--out", tmp_path / "merged", tmp_path / "s1", tmp_path / "s2")
     merged = json.loads((tmp_path / "merged" / "results.json").read_text())
     assert strip_times(merged) == strip_times(results)
+
+
+def test_head_study_twin_runs_a_shard_and_refuses_another_settings_resume(tmp_path, data_dir):
+    args = dict(placements=2, heads=["assistive_male"], shared_data=data_dir, shard="2/2")
+    a = hemline.head_study(tmp_path / "a", **args)
+    assert [t["seed"] for t in a["trials"]] == [10002] and a["summary"]["assistive_male"]["ok"] == 1
+    with pytest.raises(ValueError, match="generations"):
+        hemline.head_study(tmp_path / "a", resume=True, options={"generations": 5}, **args)
+    with pytest.raises(ValueError, match="views = 3"):
+        hemline.head_study(tmp_path / "b", views=3, **args)

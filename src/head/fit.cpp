@@ -851,7 +851,7 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
 }
 
 HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, const Vec3& viewpoint,
-                 const HeadFitOptions& options) {
+                 const HeadFitOptions& options, std::span<const Vec3> other_views) {
   options.validate();
   const HeadRegion region = head_region(cloud, box, options.region_link_m);
   if (region.second > options.max_second_fraction * static_cast<double>(region.points.size()) &&
@@ -864,7 +864,7 @@ HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, co
             region.second, " points) is more than ", options.max_second_fraction,
             " of the largest (", region.points.size(), ")"));
   }
-  return fit_head(region.points, viewpoint, options);
+  return fit_head(region.points, viewpoint, options, other_views);
 }
 
 }  // namespace hemline::head

@@ -194,7 +194,7 @@ HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std:
     second.capture(cell.render_scene(), seed + 0x5eed, cap2);
     view.points = head::head_region(cap.frame.cloud, box, o.fit.region_link_m).points;
     const auto more = head::head_region(cap2.frame.cloud, box, o.fit.region_link_m).points;
-    view.fit = head::fit_head(view.points, viewpoint, o.fit, more);
+    view.fit = head::fit_head(cap.frame.cloud, box, viewpoint, o.fit, more);
     view.points.insert(view.points.end(), more.begin(), more.end());
   }
   view.total_ms =

@@ -205,9 +205,10 @@ HeadFit fit_head(std::span<const Vec3> points, const Vec3& viewpoint,
                  const HeadFitOptions& options = {}, std::span<const Vec3> other_views = {});
 
 /// The whole thesis method on a cloud: head_region(cloud, box) then fit_head (a region with a
-/// second region larger than max_second_fraction of the head's is SeveralBlobs).
+/// second region larger than max_second_fraction of the head's is SeveralBlobs; the test is made
+/// on this, the main, view). `other_views`: as fit_head's.
 HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, const Vec3& viewpoint,
-                 const HeadFitOptions& options = {});
+                 const HeadFitOptions& options = {}, std::span<const Vec3> other_views = {});
 
 /// Step 2 alone: the `candidates` lowest local minima of the symmetry measure, lowest first.
 struct SymmetryCandidate {

@@ -65,7 +65,7 @@ struct HeadStudyOptions {
   /// 2: a second Kinect at second_azimuth_deg (world z, 0 = the first's side, +x) sees the head
   /// too: the fit's landmarks come from the first view, its optimisation takes both views' upper
   /// head (fit_head's other_views; beyond the thesis: with fit.full or fit.fit_bc the back of the
-  /// head then constrains b and c). The several-blobs test is not made for two views.
+  /// head then constrains b and c). The several-blobs test is made on the first view.
   int views = 1;
   double second_azimuth_deg = 150;
   head::HeadFitOptions fit;
