@@ -312,7 +312,7 @@ void add_head(CLI::App& app) {
                            .points;
         other_points.insert(other_points.end(), p.begin(), p.end());
       }
-      const head::HeadFit f = head::fit_head(frame.cloud, box, viewpoint, o->fit, other_points);
+      const head::HeadFit f = head::fit_head(region, viewpoint, o->fit, other_points);
       const fs::path dir = o->out;
       fs::create_directories(dir);
       json j = fit_json(f);

@@ -853,7 +853,12 @@ HeadFit fit_head(std::span<const Vec3> pts, const Vec3& viewpoint, const HeadFit
 HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, const Vec3& viewpoint,
                  const HeadFitOptions& options, std::span<const Vec3> other_views) {
   options.validate();
-  const HeadRegion region = head_region(cloud, box, options.region_link_m);
+  return fit_head(head_region(cloud, box, options.region_link_m), viewpoint, options, other_views);
+}
+
+HeadFit fit_head(const HeadRegion& region, const Vec3& viewpoint, const HeadFitOptions& options,
+                 std::span<const Vec3> other_views) {
+  options.validate();
   if (region.second > options.max_second_fraction * static_cast<double>(region.points.size()) &&
       !region.points.empty()) {
     HeadFit f;

@@ -14,6 +14,7 @@
 #include "hemline/io/obj.hpp"
 #include "hemline/sim/workcell.hpp"
 #include "json_fields.hpp"
+#include "stats.hpp"
 
 namespace hemline::task {
 
@@ -23,7 +24,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Placed {
   TriangleMesh mesh;  // world frame
@@ -32,20 +32,7 @@ struct Placed {
 };
 
 HeadSummary::Stat stat(const std::vector<double>& v) {
-  HeadSummary::Stat s;
-  s.n = static_cast<int>(v.size());
-  if (v.empty()) {
-    s.mean = s.sd = kNaN;
-    return s;
-  }
-  double m = 0;
-  for (double x : v) m += x;
-  m /= static_cast<double>(v.size());
-  double q = 0;
-  for (double x : v) q += (x - m) * (x - m);
-  s.mean = m;
-  s.sd = v.size() > 1 ? std::sqrt(q / static_cast<double>(v.size() - 1)) : kNaN;
-  return s;
+  return {mean_of(v), sd_of(v), static_cast<int>(v.size())};
 }
 
 json to_json(const HeadSummary::Stat& s) {
@@ -180,8 +167,9 @@ HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std:
   const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.3, -0.3, model.region_z_min_m),
                                 Eigen::Vector3d(0.3, 0.3, 0.7));
   if (o.views == 1) {
-    view.points = head::head_region(cap.frame.cloud, box, o.fit.region_link_m).points;
-    view.fit = head::fit_head(cap.frame.cloud, box, viewpoint, o.fit);
+    const head::HeadRegion region = head::head_region(cap.frame.cloud, box, o.fit.region_link_m);
+    view.fit = head::fit_head(region, viewpoint, o.fit);
+    view.points = region.points;
   } else {
     // A second Kinect (its own noise seed) at another azimuth: the landmarks from the first
     // view, the optimisation over both (fit_head's other_views).
@@ -192,9 +180,10 @@ HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std:
         ks);
     sim::KinectCapture cap2;
     second.capture(cell.render_scene(), seed + 0x5eed, cap2);
-    view.points = head::head_region(cap.frame.cloud, box, o.fit.region_link_m).points;
+    const head::HeadRegion region = head::head_region(cap.frame.cloud, box, o.fit.region_link_m);
     const auto more = head::head_region(cap2.frame.cloud, box, o.fit.region_link_m).points;
-    view.fit = head::fit_head(cap.frame.cloud, box, viewpoint, o.fit, more);
+    view.fit = head::fit_head(region, viewpoint, o.fit, more);
+    view.points = region.points;
     view.points.insert(view.points.end(), more.begin(), more.end());
   }
   view.total_ms =
@@ -327,11 +316,7 @@ HeadStudySummary summarize_head_study(const StudyRun& run) {
     h.b_mm = stat(a.b);
     h.yaw_error_deg = stat(a.yaw);
     h.nose_error_mm = stat(a.nose);
-    if (!a.ms.empty()) {
-      std::sort(a.ms.begin(), a.ms.end());
-      const std::size_t n = a.ms.size();
-      h.median_ms = n % 2 ? a.ms[n / 2] : 0.5 * (a.ms[n / 2 - 1] + a.ms[n / 2]);
-    }
+    if (!a.ms.empty()) h.median_ms = median_of(a.ms);
     std::size_t len = 0;
     for (const auto& c : a.curves) len = std::max(len, c.size());
     for (std::size_t g = 0; g < len; ++g) {

@@ -12,6 +12,7 @@
 #include "hemline/core/error.hpp"
 #include "hemline/detect/figures.hpp"
 #include "json_fields.hpp"
+#include "stats.hpp"
 
 namespace hemline::task {
 
@@ -141,24 +142,6 @@ std::vector<TruthOpening> spread_truth(const Workcell& w, std::size_t index) {
   }
   return out;
 }
-
-namespace {
-
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? NAN : s / static_cast<double>(v.size());
-}
-
-double sd_of(const std::vector<double>& v) {
-  if (v.size() < 2) return NAN;
-  const double m = mean_of(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
-
-}  // namespace
 
 StudyRun run_spread_study(const SpreadStudyOptions& o) {
   require(std::isfinite(o.settle_s) && o.settle_s >= 0, "run_spread_study: settle ", o.settle_s,

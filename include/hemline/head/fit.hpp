@@ -209,6 +209,9 @@ HeadFit fit_head(std::span<const Vec3> points, const Vec3& viewpoint,
 /// on this, the main, view). `other_views`: as fit_head's.
 HeadFit fit_head(const OrganizedCloud& cloud, const Eigen::AlignedBox3d& box, const Vec3& viewpoint,
                  const HeadFitOptions& options = {}, std::span<const Vec3> other_views = {});
+/// The same on a region already found (head_region with options.region_link_m).
+HeadFit fit_head(const HeadRegion& region, const Vec3& viewpoint,
+                 const HeadFitOptions& options = {}, std::span<const Vec3> other_views = {});
 
 /// Step 2 alone: the `candidates` lowest local minima of the symmetry measure, lowest first.
 struct SymmetryCandidate {
