@@ -10,6 +10,7 @@
 #include "convert.hpp"
 #include "hemline/head/ellipsoid.hpp"
 #include "hemline/head/fit.hpp"
+#include "hemline/task/cap_learning.hpp"
 #include "hemline/task/head_study.hpp"
 
 using namespace hemline;
@@ -128,6 +129,54 @@ void bind_head(py::module_& m) {
       "the virtual Kinect from 45 deg above, fitted and scored against the mesh; its record. "
       "shared_data: the folder holding the head scans (empty: $HEMLINE_SHARED_DATA, else "
       "../shared/data).");
+  m.def(
+      "cap_episode",
+      [](const std::vector<double>& control, const std::string& head, std::uint64_t seed,
+         const std::filesystem::path& shared_data, double x, double y, double yaw_deg) {
+        task::CapHeadOptions h;
+        h.head = head;
+        h.shared_data = shared_data;
+        h.x_m = x;
+        h.y_m = y;
+        h.yaw_deg = yaw_deg;
+        std::string r;
+        {
+          py::gil_scoped_release release;
+          const task::CapScene scene = task::make_cap_scene(h, seed);
+          r = task::to_json(task::run_cap_policy_episode(scene, {}, control, seed));
+        }
+        return json_of(r);
+      },
+      py::arg("control"), py::arg("head") = "lee_perry_smith", py::arg("seed") = 1,
+      py::arg("shared_data") = std::filesystem::path(), py::arg("x") = 0.0, py::arg("y") = 0.0,
+      py::arg("yaw_deg") = 0.0,
+      "One knit-cap episode of `hemline policy cap-episode` (thesis 6.3.3): the head fitted on "
+      "the virtual Kinect's view (head='ellipsoid': the built-in head, its truth), the policy's "
+      "control points (rad, each in [0, pi/2]; others raise ValueError) executed around it; the "
+      "episode as a dict (result perfect/successful/failed/no_head, failure, theta_fail, value, "
+      "...).");
+  m.def(
+      "cap_learning_session",
+      [](const std::string& head, std::uint64_t seed, int episode_limit, int evaluation_runs,
+         const std::filesystem::path& shared_data) {
+        task::CapLearningOptions o;
+        o.head.head = head;
+        o.head.shared_data = shared_data;
+        o.episode_limit = episode_limit;
+        o.evaluation_runs = evaluation_runs;
+        std::string r;
+        {
+          py::gil_scoped_release release;
+          r = task::to_json(task::run_cap_learning_session(o, seed));
+        }
+        return json_of(r);
+      },
+      py::arg("head") = "lee_perry_smith", py::arg("seed") = 10001, py::arg("episode_limit") = 150,
+      py::arg("evaluation_runs") = 10, py::arg("shared_data") = std::filesystem::path(),
+      "One learning session of `hemline policy learn-cap`: surrogate-assisted Active-CMA-ES "
+      "(lambda = 9) until more than half of a generation is firm or the budget is spent, then "
+      "the evaluation runs; the session as a dict (learned, episodes, policy, generations, "
+      "evaluation, counts).");
   m.def(
       "head_study",
       [](const std::filesystem::path& out, int placements, const std::vector<std::string>& heads,

@@ -72,7 +72,7 @@ hemline_add_module(sim
 target_compile_definitions(hemline_sim PRIVATE HEMLINE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 hemline_add_module(task
-  SOURCES task/held_trial.cpp task/held_study.cpp task/runner.cpp task/cap_trial.cpp
+  SOURCES task/held_trial.cpp task/held_study.cpp task/runner.cpp task/cap_trial.cpp task/cap_learning.cpp
           task/spread_study.cpp task/policy_study.cpp task/head_study.cpp
   PUBLIC_DEPS hemline::core hemline::robot hemline::sim hemline::detect hemline::policy hemline::head
   PRIVATE_DEPS hemline::io hemline::filter nlohmann_json::nlohmann_json)

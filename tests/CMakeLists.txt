@@ -70,5 +70,6 @@ hemline_add_test(sim workcell_test LIBS hemline::io nlohmann_json::nlohmann_json
 hemline_add_test(task held_trial_test LIBS nlohmann_json::nlohmann_json)
 hemline_add_test(task runner_test LIBS nlohmann_json::nlohmann_json)
 hemline_add_test(task cap_trial_test LIBS nlohmann_json::nlohmann_json)
+hemline_add_test(task cap_learning_test LIBS nlohmann_json::nlohmann_json)
 hemline_add_test(task policy_study_test)
 hemline_add_test(task head_study_test LIBS nlohmann_json::nlohmann_json)

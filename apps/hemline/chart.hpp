@@ -101,6 +101,26 @@ struct Chart {
     cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{pts}, bgr(colour), cv::LINE_AA);
     cv::addWeighted(overlay, 0.35, img, 0.65, 0, img);
   }
+  void dots(const std::vector<cv::Point2d>& data, const std::string& colour, double radius = 2) {
+    for (const auto& d : data) {
+      const auto p = at(d.x, d.y);
+      svg << "<circle cx=\"" << p.x << "\" cy=\"" << p.y << "\" r=\"" << radius << "\" fill=\""
+          << colour << "\"/>\n";
+      cv::circle(img,
+                 cv::Point(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))),
+                 static_cast<int>(std::lround(radius)), bgr(colour), cv::FILLED, cv::LINE_AA);
+    }
+  }
+  /// A legend entry at row `row` in the right margin.
+  void legend(int row, const std::string& label, const std::string& colour) {
+    const double x = w - right + 8, y = top + 14 + 16 * row;
+    svg << "<rect x=\"" << x << "\" y=\"" << y - 8 << "\" width=\"12\" height=\"8\" fill=\""
+        << colour << "\"/>\n";
+    cv::rectangle(img, cv::Point(static_cast<int>(x), static_cast<int>(y - 8)),
+                  cv::Point(static_cast<int>(x + 12), static_cast<int>(y)), bgr(colour),
+                  cv::FILLED);
+    text(x + 16, y, label, 11);
+  }
   void save(const std::filesystem::path& stem) {
     std::ostringstream text;
     text << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h

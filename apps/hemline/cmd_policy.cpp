@@ -145,6 +145,7 @@ void add_policy(CLI::App& app) {
   pipe->add_option("--archive", po->archive, "Newest real evaluations kept by the model (2000)");
   pipe->callback([po] { run_pipe(*po); });
   add_policy_study(*policy);
+  add_policy_cap(*policy);
 }
 
 }  // namespace hemline::cli

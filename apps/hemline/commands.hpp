@@ -26,6 +26,7 @@ void add_sim(CLI::App& app);
 void add_detect(CLI::App& app);
 void add_task(CLI::App& app);
 void add_policy_study(CLI::App& policy);
+void add_policy_cap(CLI::App& policy);
 void add_merge(CLI::App& app);
 void add_head(CLI::App& app);
 

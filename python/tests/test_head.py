@@ -144,3 +144,19 @@ def test_head_study_twin_runs_a_shard_and_refuses_another_settings_resume(tmp_pa
         hemline.head_study(tmp_path / "a", resume=True, options={"generations": 5}, **args)
     with pytest.raises(ValueError, match="views = 3"):
         hemline.head_study(tmp_path / "b", views=3, **args)
+
+
+def test_cap_episode_twin_matches_the_cli_and_refuses_out_of_range_policies(tmp_path):
+    # The built-in ellipsoid head (no data needed): a path over the top puts the cap on.
+    control = [1.3] * 6
+    e = hemline.cap_episode(control, head="ellipsoid", seed=1)
+    assert e["result"] in ("perfect", "successful"), e
+    out = tmp_path / "ep.json"
+    run("policy", "cap-episode", "--head", "ellipsoid", "--control", ",".join(map(str, control)),
+        "--seed", 1, "--json", out, "--figure", tmp_path / "ep")
+    assert json.loads(out.read_text()) == e
+    assert (tmp_path / "ep.png").stat().st_size > 0 and (tmp_path / "ep.svg").stat().st_size > 0
+    with pytest.raises(ValueError, match="head-centric limits"):
+        hemline.cap_episode([1.7] * 6, head="ellipsoid")
+    p = run("policy", "cap-episode", "--head", "ellipsoid", "--control", "1,1,x,1,1,1", check=False)
+    assert p.returncode != 0 and "'x' is not a number" in p.stderr

@@ -123,7 +123,19 @@ std::string to_json(const HeadStudyOptions& o) {
 }
 
 HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const double x = o.position_range_m * U(rng);
+  const double y = o.position_range_m * U(rng);
+  const double yaw = o.yaw_range_deg * kDeg * U(rng);
+  return head_view(o, head_name, x, y, yaw, seed);
+}
+
+HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, double x_m, double y_m,
+                   double yaw, std::uint64_t seed) {
   o.validate();
+  require(std::isfinite(x_m) && std::isfinite(y_m) && std::isfinite(yaw),
+          "head_view: the placement (", x_m, ", ", y_m, ", ", yaw, ") must be finite");
   const HeadModel model = head_model(head_name, o.shared_data);
   HeadView view;
   view.mesh = load_head_mesh(model);
@@ -131,11 +143,9 @@ HeadView head_view(const HeadStudyOptions& o, const std::string& head_name, std:
   Eigen::Vector3d nose = view.mesh.vertices.front();
   for (const auto& v : view.mesh.vertices)
     if (v.x() > nose.x()) nose = v;
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  view.x_m = o.position_range_m * U(rng);
-  view.y_m = o.position_range_m * U(rng);
-  view.yaw = o.yaw_range_deg * kDeg * U(rng);
+  view.x_m = x_m;
+  view.y_m = y_m;
+  view.yaw = yaw;
   const Eigen::Isometry3d X = Eigen::Translation3d(view.x_m, view.y_m, 0) *
                               Eigen::AngleAxisd(view.yaw, Eigen::Vector3d::UnitZ());
   for (auto& v : view.mesh.vertices) v = X * v;

@@ -93,7 +93,13 @@ struct HeadView {
   double x_m = 0, y_m = 0, yaw = 0;                     ///< the placement (yaw in rad)
   double total_ms = 0;                                  ///< region + fit
 };
+/// The view of trial `seed`: its placement drawn from the seed (see above), Kinect noise seed =
+/// `seed`.
 HeadView head_view(const HeadStudyOptions& o, const std::string& head, std::uint64_t seed);
+/// The view of the head placed at (x_m, y_m) turned by `yaw` (rad) about world z from facing the
+/// camera (+x); Kinect noise seed = `seed`. @throws InvalidArgument for a non-finite placement.
+HeadView head_view(const HeadStudyOptions& o, const std::string& head, double x_m, double y_m,
+                   double yaw, std::uint64_t seed);
 
 /// One trial as run by the study (exposed for `hemline head fit`'s tests and the Python twin):
 /// its JSON record {head, seed, placement: {x_m, y_m, yaw_deg}, status, reason, ok, a_mm, b_mm,
