@@ -1,11 +1,11 @@
 // `hemline policy cap-episode` and `hemline policy learn-cap`: the knit-cap task of thesis 6.3.3
 // in the workcell (task/cap_learning.hpp).
+#include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <numbers>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <algorithm>
+#include <numbers>
 #include <sstream>
 
 #include "chart.hpp"
@@ -177,28 +177,28 @@ int report_learn_cap(const fs::path& dir, const task::CapLearningOptions& o,
                         {"counts", c}});
   }
   const int n = static_cast<int>(results.size());
-  const double median_episodes =
-      episodes_learned.empty() ? NAN : quantile(episodes_learned, 0.5);
-  const json summary = {{"sessions", n},
-                        {"errors", errors},
-                        {"learned", learned},
-                        {"median_episodes_to_stop", episodes_learned.empty() ? json(nullptr)
-                                                                             : json(median_episodes)},
-                        {"evaluation",
-                         {{"runs", runs},
-                          {"perfect", perfect},
-                          {"successful", successful},
-                          {"failed", failed},
-                          {"no_head", no_head},
-                          {"slipped", eval_slipped},
-                          {"not_firm", eval_not_firm}}},
-                        {"learning_failures", {{"slipped", slipped}, {"not_firm", not_firm}}}};
+  const double median_episodes = episodes_learned.empty() ? NAN : quantile(episodes_learned, 0.5);
+  const json summary = {
+      {"sessions", n},
+      {"errors", errors},
+      {"learned", learned},
+      {"median_episodes_to_stop", episodes_learned.empty() ? json(nullptr) : json(median_episodes)},
+      {"evaluation",
+       {{"runs", runs},
+        {"perfect", perfect},
+        {"successful", successful},
+        {"failed", failed},
+        {"no_head", no_head},
+        {"slipped", eval_slipped},
+        {"not_firm", eval_not_firm}}},
+      {"learning_failures", {{"slipped", slipped}, {"not_firm", not_firm}}}};
   io::write_file_atomic(dir / "results.json",
                         json{{"summary", summary}, {"sessions", sessions}}.dump(2) + "\n");
   io::write_file_atomic(dir / "sessions.csv", csv.str());
   std::ostringstream md;
   char buf[512];
-  md << "| | hemline (workcell, head " << o.head.head << ") | thesis (real robot) |\n|---|---|---|\n";
+  md << "| | hemline (workcell, head " << o.head.head
+     << ") | thesis (real robot) |\n|---|---|---|\n";
   std::snprintf(buf, sizeof buf, "| sessions that learned | %d / %d | 1 / 1 |\n", learned, n);
   md << buf;
   std::snprintf(buf, sizeof buf, "| episodes to the stop rule (median) | %.0f | 72 |\n",
@@ -259,9 +259,10 @@ int report_learn_cap(const fs::path& dir, const task::CapLearningOptions& o,
       task::CapEpisodeTrace trace;
       const task::CapPolicyEpisode e = task::run_cap_policy_episode(
           scene, eo, policy, task::cap_episode_seed(seed, o.episode_limit + r), &trace);
-      if (r == 0) draw_cap_episode(dir / "figure_6_10c", scene, trace,
-                                   "Fig 6.10c: the learned path (" +
-                                       std::string(task::to_string(e.result)) + ")");
+      if (r == 0)
+        draw_cap_episode(
+            dir / "figure_6_10c", scene, trace,
+            "Fig 6.10c: the learned path (" + std::string(task::to_string(e.result)) + ")");
       if (is_perfect && !drew_perfect) {
         draw_cap_episode(dir / "figure_6_12_perfect", scene, trace, "Fig 6.12a: a perfect run");
         drew_perfect = true;
@@ -333,12 +334,14 @@ void add_policy_cap(CLI::App& policy) {
                     "Real episodes per session before giving up (default 150)");
   learn->add_option("--evaluation-runs", a->options.evaluation_runs,
                     "Runs of the learned policy (default 10)");
-  learn->add_option("--surrogate", a->surrogate,
-                    "thesis (Euclidean k-NN, k = 2, lambda_pre = 60, default) or corrected "
-                    "(hemline's scheme: Mahalanobis k-NN, half pre-selected, clipped steps)")
+  learn
+      ->add_option("--surrogate", a->surrogate,
+                   "thesis (Euclidean k-NN, k = 2, lambda_pre = 60, default) or corrected "
+                   "(hemline's scheme: Mahalanobis k-NN, half pre-selected, clipped steps)")
       ->check(CLI::IsMember({"thesis", "corrected"}));
-  learn->add_option("--contact", a->contact,
-                    "Contact term of eq. 6.9: measured (default) or phi_mean (the thesis's)")
+  learn
+      ->add_option("--contact", a->contact,
+                   "Contact term of eq. 6.9: measured (default) or phi_mean (the thesis's)")
       ->check(CLI::IsMember({"measured", "phi_mean"}));
   learn->callback([a] {
     task::CapLearningOptions o = a->options;
@@ -362,12 +365,10 @@ void add_policy_cap(CLI::App& policy) {
     so.progress = progress_printer("session", [](const json& j) {
       const json& c = j["counts"];
       return std::string(j["learned"].get<bool>() ? "learned" : "not learned") + " after " +
-             j["episodes"].dump() + " episodes; evaluation " + c["perfect"].dump() +
-             " perfect, " + c["successful"].dump() + " successful, " + c["failed"].dump() +
-             " failed";
+             j["episodes"].dump() + " episodes; evaluation " + c["perfect"].dump() + " perfect, " +
+             c["successful"].dump() + " successful, " + c["failed"].dump() + " failed";
     });
-    const task::StudyRun run =
-        task::run_cap_learning_study(o, a->sessions, a->first_seed, so);
+    const task::StudyRun run = task::run_cap_learning_study(o, a->sessions, a->first_seed, so);
     if (so.shard.count > 1) {
       std::cout << "shard " << a->shard << ": sessions in " << (dir / "trials.jsonl").string()
                 << "\n";

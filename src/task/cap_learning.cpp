@@ -25,7 +25,9 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kDt = 1.0 / 240;
 
-bool finite_positive(double x) { return std::isfinite(x) && x > 0; }
+bool finite_positive(double x) {
+  return std::isfinite(x) && x > 0;
+}
 }  // namespace
 
 const char* to_string(CapResult r) {
@@ -78,12 +80,18 @@ void CapHeadOptions::validate() const {
 
 void CapEpisodeOptions::validate() const {
   const char* w = "CapEpisodeOptions";
-  for (const auto& [name, value] :
-       {std::pair<const char*, double>{"spacing", spacing}, {"grip_force", grip_force},
-        {"finger_friction", finger_friction}, {"grasp_reach", grasp_reach},
-        {"delta", delta}, {"hand_speed", hand_speed}, {"hang_time", hang_time},
-        {"settle_time", settle_time}, {"tilt_time", tilt_time}, {"min_rim_depth", min_rim_depth},
-        {"crown_gap", crown_gap}, {"contact_distance", contact_distance}})
+  for (const auto& [name, value] : {std::pair<const char*, double>{"spacing", spacing},
+                                    {"grip_force", grip_force},
+                                    {"finger_friction", finger_friction},
+                                    {"grasp_reach", grasp_reach},
+                                    {"delta", delta},
+                                    {"hand_speed", hand_speed},
+                                    {"hang_time", hang_time},
+                                    {"settle_time", settle_time},
+                                    {"tilt_time", tilt_time},
+                                    {"min_rim_depth", min_rim_depth},
+                                    {"crown_gap", crown_gap},
+                                    {"contact_distance", contact_distance}})
     require(finite_positive(value), w, ": ", name, " = ", value, " must be > 0");
   require(std::isfinite(cap_friction) && cap_friction >= 0, w, ": cap_friction = ", cap_friction,
           " must be >= 0");
@@ -97,8 +105,8 @@ void CapEpisodeOptions::validate() const {
           ": max_fold_share must be in [0, 1]");
   require(std::isfinite(placement_jitter) && placement_jitter >= 0, w,
           ": placement_jitter must be >= 0");
-  require(std::isfinite(c_contact) && c_contact >= 0 && c_contact <= 1, w, ": c_contact = ",
-          c_contact, " must be in [0, 1]");
+  require(std::isfinite(c_contact) && c_contact >= 0 && c_contact <= 1, w,
+          ": c_contact = ", c_contact, " must be in [0, 1]");
   require(finite_positive(r_successful) && finite_positive(r_perfect), w,
           ": r_successful and r_perfect must be > 0");
   require(substeps >= 1, w, ": substeps must be >= 1");
@@ -126,8 +134,8 @@ CapScene make_cap_scene(const CapHeadOptions& o, std::uint64_t seed) {
     scene.colliders.push_back(
         sim::EllipsoidShape{e.center, e.axes, Eigen::Vector3d(e.a, e.b, e.c)});
     // A neck from the table to inside the head.
-    scene.colliders.push_back(sim::CylinderShape{Eigen::Vector3d(o.x_m, o.y_m, 0),
-                                                 e.center - 0.5 * e.c * w, 0.05});
+    scene.colliders.push_back(
+        sim::CylinderShape{Eigen::Vector3d(o.x_m, o.y_m, 0), e.center - 0.5 * e.c * w, 0.05});
     scene.crown = e.center + e.c * w;
     return scene;
   }
@@ -141,8 +149,7 @@ CapScene make_cap_scene(const CapHeadOptions& o, std::uint64_t seed) {
   scene.fit_reason = view.fit.reason;
   scene.estimate = view.fit.ellipsoid;
   scene.fit_rmsd_mm = view.fit.rmsd_m * 1e3;
-  scene.colliders.push_back(
-      sim::MeshShape{std::make_shared<const sim::MeshCollider>(view.mesh)});
+  scene.colliders.push_back(sim::MeshShape{std::make_shared<const sim::MeshCollider>(view.mesh)});
   scene.crown = view.mesh.vertices.front();
   for (const auto& p : view.mesh.vertices)
     if (p.z() > scene.crown.z()) scene.crown = p;
@@ -187,9 +194,8 @@ CapPolicyEpisode run_cap_policy_episode(const CapScene& scene, const CapEpisodeO
     return ep;
   }
   const head::Ellipsoid& E = scene.estimate;
-  const head::HandPath path =
-      head::head_policy_path(E, control, o.path_samples, o.delta,
-                             head::default_frame_limit(o.min_hand_distance));
+  const head::HandPath path = head::head_policy_path(
+      E, control, o.path_samples, o.delta, head::default_frame_limit(o.min_hand_distance));
   for (const double phi : path.phi) ep.phi_mean += phi;
   ep.phi_mean /= static_cast<double>(path.phi.size());
 
@@ -214,6 +220,12 @@ CapPolicyEpisode run_cap_policy_episode(const CapScene& scene, const CapEpisodeO
   const Eigen::Vector3d mid = 0.5 * (L0 + R0);
   for (auto& p : mesh.vertices)
     p = mid + lateral * (p.x() - x_mid + shift) + down * p.y() + towards_head * (p.z() - z_far);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const auto& p : mesh.vertices) lowest = std::min(lowest, p.z());
+  require(lowest > 0.01, "run_cap_policy_episode: the hanging cap reaches the table (its lowest ",
+          "point at z = ", lowest, " m): head '", scene.head,
+          "' stands too low for the cap hanging from the back of the head (the thesis's head stood "
+          "on a base; a scan with a bust, lee_perry_smith, stands high enough)");
   sim::ClothMaterial mat = sim::knit_material();
   mat.friction_static = o.cap_friction;
   mat.friction_kinetic = 0.8 * o.cap_friction;
@@ -311,7 +323,8 @@ CapPolicyEpisode run_cap_policy_episode(const CapScene& scene, const CapEpisodeO
   for (const int g : grasp) cloth.release(g);
   const int settle = static_cast<int>(std::lround(o.settle_time / kDt));
   for (int k = 0; k < settle; ++k) step();
-  cloth.set_gravity(9.81 * (std::sin(o.tilt) * scene.face - std::cos(o.tilt) * Eigen::Vector3d::UnitZ()));
+  cloth.set_gravity(9.81 *
+                    (std::sin(o.tilt) * scene.face - std::cos(o.tilt) * Eigen::Vector3d::UnitZ()));
   const int tilt = static_cast<int>(std::lround(o.tilt_time / kDt));
   for (int k = 0; k < tilt; ++k) step();
 
@@ -360,19 +373,14 @@ CapPolicyEpisode run_cap_policy_episode(const CapScene& scene, const CapEpisodeO
 
 std::string to_json(const CapPolicyEpisode& e) {
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return json{{"result", to_string(e.result)},
-              {"failure", to_string(e.failure)},
-              {"theta_fail", num(e.theta_fail)},
-              {"phi_mean", num(e.phi_mean)},
-              {"contact_share", num(e.contact_share)},
-              {"value", num(e.value)},
-              {"rim_depth_m", num(e.rim_depth)},
-              {"crown_gap_m", num(e.crown_gap)},
-              {"fold_share", num(e.fold_share)},
-              {"min_hand_clearance_m", num(e.min_hand_clearance)},
-              {"max_strain", num(e.max_strain)},
-              {"max_grasp_force_n", num(e.max_grasp_force)},
-              {"sim_time_s", num(e.sim_time)}}
+  return json{
+      {"result", to_string(e.result)},         {"failure", to_string(e.failure)},
+      {"theta_fail", num(e.theta_fail)},       {"phi_mean", num(e.phi_mean)},
+      {"contact_share", num(e.contact_share)}, {"value", num(e.value)},
+      {"rim_depth_m", num(e.rim_depth)},       {"crown_gap_m", num(e.crown_gap)},
+      {"fold_share", num(e.fold_share)},       {"min_hand_clearance_m", num(e.min_hand_clearance)},
+      {"max_strain", num(e.max_strain)},       {"max_grasp_force_n", num(e.max_grasp_force)},
+      {"sim_time_s", num(e.sim_time)}}
       .dump();
 }
 
@@ -394,8 +402,9 @@ std::uint64_t cap_episode_seed(std::uint64_t session_seed, int k) {
   return splitmix64(session_seed * 0x100000001B3ULL + static_cast<std::uint64_t>(k));
 }
 
-CapSession run_cap_learning_session(const CapLearningOptions& o, std::uint64_t seed,
-                                    const std::function<void(const CapGeneration&)>& on_generation) {
+CapSession run_cap_learning_session(
+    const CapLearningOptions& o, std::uint64_t seed,
+    const std::function<void(const CapGeneration&)>& on_generation) {
   o.validate();
   CapEpisodeOptions eo = o.episode;
   eo.c_contact = o.learner.c_contact;
@@ -447,15 +456,15 @@ CapSession run_cap_learning_session(const CapLearningOptions& o, std::uint64_t s
     }
   }
   for (int r = 0; r < o.evaluation_runs; ++r)
-    s.evaluation.push_back(run_cap_policy_episode(s.scene, eo, s.policy,
-                                                  episode_seed(o.episode_limit + r)));
+    s.evaluation.push_back(
+        run_cap_policy_episode(s.scene, eo, s.policy, episode_seed(o.episode_limit + r)));
   return s;
 }
 
 namespace {
 json counts_json(const std::vector<CapPolicyEpisode>& runs) {
-  json c = {{"perfect", 0}, {"successful", 0}, {"failed", 0}, {"no_head", 0}, {"slipped", 0},
-            {"not_firm", 0}};
+  json c = {{"perfect", 0}, {"successful", 0}, {"failed", 0},
+            {"no_head", 0}, {"slipped", 0},    {"not_firm", 0}};
   for (const auto& e : runs) {
     c[to_string(e.result)] = c[to_string(e.result)].get<int>() + 1;
     if (e.failure != CapFailure::None)
@@ -505,50 +514,50 @@ std::string to_json(const CapLearningOptions& o) {
   const auto& h = o.head;
   const auto& e = o.episode;
   const auto& l = o.learner;
-  return json{{"head",
-               {{"head", h.head},
-                {"ellipsoid_radii", {h.ellipsoid_radii.x(), h.ellipsoid_radii.y(),
-                                     h.ellipsoid_radii.z()}},
-                {"ellipsoid_center_z", h.ellipsoid_center_z},
-                {"x_m", h.x_m},
-                {"y_m", h.y_m},
-                {"yaw_deg", h.yaw_deg},
-                {"fit", json::parse(to_json(h.fit))}}},
-              {"episode",
-               {{"spacing", e.spacing},
-                {"grip_force", e.grip_force},
-                {"finger_friction", e.finger_friction},
-                {"grasp_reach", e.grasp_reach},
-                {"cap_friction", e.cap_friction},
-                {"delta", e.delta},
-                {"min_hand_distance", e.min_hand_distance},
-                {"path_samples", e.path_samples},
-                {"hand_speed", e.hand_speed},
-                {"hang_time", e.hang_time},
-                {"settle_time", e.settle_time},
-                {"tilt_time", e.tilt_time},
-                {"tilt", e.tilt},
-                {"min_rim_depth", e.min_rim_depth},
-                {"crown_gap", e.crown_gap},
-                {"fold_rows", e.fold_rows},
-                {"max_fold_share", e.max_fold_share},
-                {"contact_distance", e.contact_distance},
-                {"placement_jitter", e.placement_jitter},
-                {"r_successful", e.r_successful},
-                {"r_perfect", e.r_perfect},
-                {"contact_term", to_string(e.contact_term)},
-                {"substeps", e.substeps}}},
-              {"learner",
-               {{"control_points", l.control_points},
-                {"c_contact", l.c_contact},
-                {"sigma0", l.sigma0},
-                {"phi_init", l.phi_init},
-                {"surrogate_preselect", l.surrogate.preselect},
-                {"surrogate_k", l.surrogate.k},
-                {"surrogate_key", policy::StudyVariant{"", "", l}.key()}}},
-              {"population", o.population},
-              {"episode_limit", o.episode_limit},
-              {"evaluation_runs", o.evaluation_runs}}
+  return json{
+      {"head",
+       {{"head", h.head},
+        {"ellipsoid_radii", {h.ellipsoid_radii.x(), h.ellipsoid_radii.y(), h.ellipsoid_radii.z()}},
+        {"ellipsoid_center_z", h.ellipsoid_center_z},
+        {"x_m", h.x_m},
+        {"y_m", h.y_m},
+        {"yaw_deg", h.yaw_deg},
+        {"fit", json::parse(to_json(h.fit))}}},
+      {"episode",
+       {{"spacing", e.spacing},
+        {"grip_force", e.grip_force},
+        {"finger_friction", e.finger_friction},
+        {"grasp_reach", e.grasp_reach},
+        {"cap_friction", e.cap_friction},
+        {"delta", e.delta},
+        {"min_hand_distance", e.min_hand_distance},
+        {"path_samples", e.path_samples},
+        {"hand_speed", e.hand_speed},
+        {"hang_time", e.hang_time},
+        {"settle_time", e.settle_time},
+        {"tilt_time", e.tilt_time},
+        {"tilt", e.tilt},
+        {"min_rim_depth", e.min_rim_depth},
+        {"crown_gap", e.crown_gap},
+        {"fold_rows", e.fold_rows},
+        {"max_fold_share", e.max_fold_share},
+        {"contact_distance", e.contact_distance},
+        {"placement_jitter", e.placement_jitter},
+        {"r_successful", e.r_successful},
+        {"r_perfect", e.r_perfect},
+        {"contact_term", to_string(e.contact_term)},
+        {"substeps", e.substeps}}},
+      {"learner",
+       {{"control_points", l.control_points},
+        {"c_contact", l.c_contact},
+        {"sigma0", l.sigma0},
+        {"phi_init", l.phi_init},
+        {"surrogate_preselect", l.surrogate.preselect},
+        {"surrogate_k", l.surrogate.k},
+        {"surrogate_key", policy::StudyVariant{"", "", l}.key()}}},
+      {"population", o.population},
+      {"episode_limit", o.episode_limit},
+      {"evaluation_runs", o.evaluation_runs}}
       .dump();
 }
 

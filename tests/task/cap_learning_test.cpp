@@ -20,7 +20,9 @@ CapHeadOptions ellipsoid_head() {
   return h;
 }
 
-std::vector<double> constant(double phi) { return std::vector<double>(6, phi); }
+std::vector<double> constant(double phi) {
+  return std::vector<double>(6, phi);
+}
 
 // The thesis's two failure types appear where it says: hands far down the sides slip early
 // (too much contact), and a path over the top puts the cap on (measured on the ellipsoid head:
@@ -94,6 +96,15 @@ TEST(CapLearning, TheScanHeadIsFittedFromTheVirtualKinect) {
   EXPECT_TRUE(scene.fitted);
   EXPECT_LT(scene.fit_rmsd_mm, 5.0);
   EXPECT_GT(scene.crown.z(), scene.estimate.center.z());
+}
+
+// A head without a bust stands so low that the hanging cap would start inside the table: refused
+// with what to do, not simulated into an explosion.
+TEST(CapLearning, AHeadTooLowForTheHangingCapIsRefused) {
+  CapHeadOptions h = ellipsoid_head();
+  h.ellipsoid_center_z = 0.15;
+  const CapScene scene = make_cap_scene(h, 1);
+  EXPECT_INVALID(run_cap_policy_episode(scene, {}, constant(1.3), 1), "reaches the table");
 }
 
 }  // namespace

@@ -71,11 +71,11 @@ struct CapHeadOptions {
   /// fitted) or "ellipsoid": a built-in ellipsoid head on a neck (no face to fit: its estimate is
   /// its truth, said so in every result).
   std::string head = "lee_perry_smith";
-  std::filesystem::path shared_data;  ///< empty: head_model's rule
+  std::filesystem::path shared_data;                    ///< empty: head_model's rule
   Eigen::Vector3d ellipsoid_radii{0.078, 0.095, 0.11};  ///< "ellipsoid": a, b, c (m)
   double ellipsoid_center_z = 0.3;                      ///< "ellipsoid": centre height (m)
-  double x_m = 0, y_m = 0;  ///< placement on the table (m)
-  double yaw_deg = 0;       ///< turned from facing the camera (+x) about world z
+  double x_m = 0, y_m = 0;                              ///< placement on the table (m)
+  double yaw_deg = 0;  ///< turned from facing the camera (+x) about world z
   head::HeadFitOptions fit;
   /// @throws InvalidArgument naming the first value out of range.
   void validate() const;
@@ -84,10 +84,10 @@ struct CapHeadOptions {
 /// The scene an episode runs in: the physical head and what the robot knows of it.
 struct CapScene {
   std::string head;
-  bool fitted = false;            ///< the estimate is a fit (false: the truth, "ellipsoid")
+  bool fitted = false;  ///< the estimate is a fit (false: the truth, "ellipsoid")
   head::HeadFitStatus fit_status = head::HeadFitStatus::Ok;
   std::string fit_reason;
-  head::Ellipsoid estimate;       ///< the head ellipsoid the policy is executed around
+  head::Ellipsoid estimate;           ///< the head ellipsoid the policy is executed around
   std::vector<sim::Shape> colliders;  ///< the physical head (and table)
   Eigen::Vector3d crown = Eigen::Vector3d::Zero();  ///< the head's highest point (truth)
   Eigen::Vector3d face = Eigen::Vector3d::UnitX();  ///< the true facing direction (horizontal)
@@ -99,15 +99,15 @@ struct CapScene {
 CapScene make_cap_scene(const CapHeadOptions& options, std::uint64_t seed);
 
 struct CapEpisodeOptions {
-  double spacing = 0.01;         ///< cap particle spacing (m)
-  double grip_force = 6.0;       ///< finger force (N)
-  double finger_friction = 0.5;  ///< μ fabric–finger: holding limit = grip × μ
-  double grasp_reach = 0.006;    ///< fabric held within this of the pinch point (m)
-  double cap_friction = 1.0;     ///< μ_s cap–head (μ_k = 0.8 μ_s)
-  double delta = 0.01;           ///< Δ: finger tips from the ellipsoid (m)
+  double spacing = 0.01;            ///< cap particle spacing (m)
+  double grip_force = 6.0;          ///< finger force (N)
+  double finger_friction = 0.5;     ///< μ fabric–finger: holding limit = grip × μ
+  double grasp_reach = 0.006;       ///< fabric held within this of the pinch point (m)
+  double cap_friction = 1.0;        ///< μ_s cap–head (μ_k = 0.8 μ_s)
+  double delta = 0.01;              ///< Δ: finger tips from the ellipsoid (m)
   double min_hand_distance = 0.05;  ///< default_frame_limit's (m)
   int path_samples = 91;
-  double hand_speed = 0.12;  ///< m/s
+  double hand_speed = 0.12;                                    ///< m/s
   double hang_time = 0.5, settle_time = 1.0, tilt_time = 1.0;  ///< s
   double tilt = 0.5;                                           ///< rad
   double min_rim_depth = 0.04, crown_gap = 0.03;               ///< firm (m)
@@ -139,17 +139,18 @@ struct CapPolicyEpisode {
 
 /// What an episode's pictures need: the hands' path and the cap at the end.
 struct CapEpisodeTrace {
-  std::vector<Eigen::Vector3d> left, right;  ///< the hands' pinch points along the path
+  std::vector<Eigen::Vector3d> left, right;     ///< the hands' pinch points along the path
   std::vector<Eigen::Vector3d> cap_at_release;  ///< the cap's particles when the hands open
   std::vector<Eigen::Vector3d> cap;             ///< the cap's particles after the test
-  std::vector<int> rim;                      ///< the rim's particles (indices into cap)
+  std::vector<int> rim;                         ///< the rim's particles (indices into cap)
   std::vector<std::array<int, 3>> triangles;
 };
 
 /// One episode of the policy `control` (N ≥ 4 control points, each in [0, π/2]: values outside
 /// are refused, not clipped — the learner's bounds keep them inside). `seed` draws the cap's
 /// placement. A scene whose fit failed gives CapResult::NoHead.
-/// @throws InvalidArgument for invalid options or control points.
+/// @throws InvalidArgument for invalid options or control points, or a head standing so low that
+///   the hanging cap would reach the table (the assistive heads without a bust).
 CapPolicyEpisode run_cap_policy_episode(const CapScene& scene, const CapEpisodeOptions& options,
                                         std::span<const double> control, std::uint64_t seed,
                                         CapEpisodeTrace* trace = nullptr);
@@ -194,8 +195,9 @@ struct CapSession {
 std::uint64_t cap_episode_seed(std::uint64_t session_seed, int k);
 /// One session with seed `seed` (the Kinect's noise, the optimiser and the placements).
 /// `on_generation` (optional) is called after each generation.
-CapSession run_cap_learning_session(const CapLearningOptions& options, std::uint64_t seed,
-                                    const std::function<void(const CapGeneration&)>& on_generation = {});
+CapSession run_cap_learning_session(
+    const CapLearningOptions& options, std::uint64_t seed,
+    const std::function<void(const CapGeneration&)>& on_generation = {});
 /// The session as JSON: {learned, episodes, stop, head: {...fit}, policy, generations: [{mean,
 /// episodes: [{control, ...episode}]}], evaluation: [episodes], counts: {perfect, successful,
 /// failed, no_head}}.
